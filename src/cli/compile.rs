@@ -4,12 +4,13 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use crate::codegen::emit_rust_from;
+use crate::codegen::wgsl::validate;
+use crate::codegen::{emit_rust_from, emit_wgsl};
 use crate::deriv::gradient;
 use crate::ir::{infix, print_scene, Axis, Scene};
 
-use super::load_scene;
 use super::render::{render_command, RenderArgs};
+use super::{load_scene, EXIT_INTERNAL};
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Emit {
@@ -20,6 +21,9 @@ pub enum Emit {
     /// A Rust module with each surface's F at a point, over a box (interval
     /// extension) and with its gradient; see `imp4::codegen::rust`.
     Rust,
+    /// The GPU backend's ray-cast compute shader for this scene, validated
+    /// by naga; see `imp4::codegen::wgsl`.
+    Wgsl,
 }
 
 #[derive(Args, Debug)]
@@ -42,6 +46,14 @@ pub fn compile_command(args: &CompileArgs) -> u8 {
         Some(Emit::Ir) => print!("{}", print_scene(&scene)),
         Some(Emit::Gradient) => print!("{}", gradient_report(&scene)),
         Some(Emit::Rust) => print!("{}", emit_rust_from(&scene, Some(&args.scene))),
+        Some(Emit::Wgsl) => {
+            let shader = emit_wgsl(&scene, Some(&args.scene));
+            if let Err(invalid) = validate(&shader) {
+                eprintln!("error: {invalid}");
+                return EXIT_INTERNAL;
+            }
+            print!("{shader}");
+        }
         None => return render_command(&args.render, &scene, &args.scene),
     }
     0

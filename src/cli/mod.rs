@@ -2,7 +2,8 @@
 //! (compile and render). Each command returns its exit code; the binaries
 //! in `src/bin/` only parse arguments and exit.
 //!
-//! Exit codes: 0 success, 1 the scene has errors, 2 usage or I/O errors.
+//! Exit codes: 0 success, 1 the scene has errors, 2 usage or I/O errors,
+//! 3 an internal compiler error (a bug in imp4, reported as such).
 
 mod check;
 mod compile;
@@ -27,6 +28,8 @@ use crate::ir::Scene;
 pub const EXIT_ERRORS: u8 = 1;
 /// A usage or I/O error.
 pub const EXIT_USAGE: u8 = 2;
+/// A bug in imp4 itself (a generated shader that does not validate).
+pub const EXIT_INTERNAL: u8 = 3;
 
 /// Checks the scene at `path`, printing its diagnostics on stderr; the
 /// exit code to stop with when there is no scene to work on.

@@ -14,25 +14,23 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::check::{MAX_IMAGE_SIDE, MAX_SAMPLES, MAX_TREE_DEPTH};
 use crate::ir::Scene;
+use crate::render::gpu::{Gpu, GpuError, GpuRenderer};
 use crate::render::image::{check_writable, pfm_bytes, png_bytes, write_atomic};
-use crate::render::{Overrides, Renderer};
+use crate::render::{Overrides, Picture, Renderer};
 
 use super::params::param_values;
-use super::EXIT_USAGE;
+use super::{EXIT_INTERNAL, EXIT_USAGE};
 
 /// The largest width or height, as in the language's `render` block.
-pub const MAX_SIZE: u32 = 16384;
-/// The largest `--tree-depth` (the language's `tree_depth` range).
-pub const MAX_TREE_DEPTH: u32 = 10;
-/// The largest `--samples`.
-pub const MAX_SAMPLES: u32 = 100_000;
+pub const MAX_SIZE: u32 = MAX_IMAGE_SIDE;
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Backend {
     Cpu,
     Gpu,
-    /// The GPU when there is one, else the CPU (for now always the CPU).
+    /// The GPU when there is an adapter, else the CPU (saying so on stderr).
     Auto,
 }
 
@@ -70,17 +68,42 @@ pub struct RenderArgs {
 pub fn render_command(args: &RenderArgs, scene: &Scene, scene_path: &Path) -> u8 {
     match run(args, scene, scene_path) {
         Ok(()) => 0,
-        Err(message) => {
-            eprintln!("error: {message}");
-            EXIT_USAGE
+        Err(failure) => {
+            eprintln!("error: {}", failure.message);
+            failure.code
         }
     }
 }
 
-fn run(args: &RenderArgs, scene: &Scene, scene_path: &Path) -> Result<(), String> {
-    if args.backend == Backend::Gpu {
-        return Err("the gpu backend is not available yet; use --backend cpu".into());
+/// Why a render stopped, and the exit code that says so.
+struct Failure {
+    code: u8,
+    message: String,
+}
+
+impl From<String> for Failure {
+    fn from(message: String) -> Failure {
+        Failure {
+            code: EXIT_USAGE,
+            message,
+        }
     }
+}
+
+impl From<GpuError> for Failure {
+    fn from(error: GpuError) -> Failure {
+        let code = match error {
+            GpuError::InvalidShader(_) => EXIT_INTERNAL,
+            _ => EXIT_USAGE,
+        };
+        Failure {
+            code,
+            message: error.to_string(),
+        }
+    }
+}
+
+fn run(args: &RenderArgs, scene: &Scene, scene_path: &Path) -> Result<(), Failure> {
     let params = param_values(scene, &args.set)?;
     let overrides = overrides(args)?;
     let output = args
@@ -105,12 +128,21 @@ fn run(args: &RenderArgs, scene: &Scene, scene_path: &Path) -> Result<(), String
         }
     }
 
-    let (width, height) = renderer.size();
-    let rows = progress_bar(Some(u64::from(height)), "rendering");
-    let render_start = Instant::now();
-    let (picture, stats) = renderer.render_cpu(&|| rows.inc(1));
-    rows.finish_and_clear();
-    let render_time = render_start.elapsed();
+    let picture = match args.backend {
+        Backend::Cpu => render_on_cpu(&renderer, args.verbose),
+        Backend::Gpu => render_on_gpu(scene, &renderer, args.verbose)?,
+        Backend::Auto => match render_on_gpu(scene, &renderer, args.verbose) {
+            Ok(picture) => picture,
+            Err(GpuError::NoAdapter) => {
+                eprintln!("note: no GPU adapter found; rendering on the CPU");
+                render_on_cpu(&renderer, args.verbose)
+            }
+            Err(error) => {
+                eprintln!("warning: {error}\nnote: rendering on the CPU instead");
+                render_on_cpu(&renderer, args.verbose)
+            }
+        },
+    };
 
     let png = png_bytes(&picture).map_err(|e| format!("cannot encode the PNG: {e}"))?;
     write_atomic(&output, &png).map_err(|e| format!("cannot write {}: {e}", output.display()))?;
@@ -119,14 +151,49 @@ fn run(args: &RenderArgs, scene: &Scene, scene_path: &Path) -> Result<(), String
             .map_err(|e| format!("cannot write {}: {e}", depth.display()))?;
     }
     if args.verbose {
-        eprintln!(
-            "rendered {width}x{height} in {render_time:.3?} ({} hits, {:.1} F evaluations per pixel); {:.3?} in all",
-            stats.hits,
-            stats.evaluations as f64 / stats.rays.max(1) as f64,
-            start.elapsed()
-        );
+        eprintln!("{:.3?} in all", start.elapsed());
     }
     Ok(())
+}
+
+fn render_on_cpu(renderer: &Renderer, verbose: bool) -> Picture {
+    let (width, height) = renderer.size();
+    let rows = progress_bar(Some(u64::from(height)), "rendering rows");
+    let start = Instant::now();
+    let (picture, stats) = renderer.render_cpu(&|| rows.inc(1));
+    rows.finish_and_clear();
+    if verbose {
+        eprintln!(
+            "rendered {width}x{height} on the CPU in {:.3?} ({} hits, {:.1} F evaluations per pixel)",
+            start.elapsed(),
+            stats.hits,
+            stats.evaluations as f64 / stats.rays.max(1) as f64,
+        );
+    }
+    picture
+}
+
+fn render_on_gpu(scene: &Scene, renderer: &Renderer, verbose: bool) -> Result<Picture, GpuError> {
+    let gpu = Gpu::new()?;
+    if verbose {
+        eprintln!("GPU adapter: {}", gpu.adapter());
+    }
+    let mut backend = GpuRenderer::new(gpu, scene)?;
+    let (width, height) = renderer.size();
+    let tiles = progress_bar(
+        Some(GpuRenderer::tile_count(width, height)),
+        "rendering tiles",
+    );
+    let picture = backend.render(renderer, &|| tiles.inc(1))?;
+    tiles.finish_and_clear();
+    if verbose {
+        let times = backend.times();
+        eprintln!(
+            "GPU pipeline created in {:.3?}; rendered {width}x{height} on the GPU in {:.3?}",
+            times.pipeline, times.render
+        );
+    }
+    Ok(picture)
 }
 
 fn overrides(args: &RenderArgs) -> Result<Overrides, String> {
@@ -155,7 +222,7 @@ fn progress_bar(length: Option<u64>, message: &'static str) -> ProgressBar {
     }
     let bar = match length {
         Some(length) => ProgressBar::new(length).with_style(
-            ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows, {eta} left")
+            ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len}, {eta} left")
                 .expect("a valid template"),
         ),
         None => ProgressBar::new_spinner(),

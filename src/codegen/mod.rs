@@ -1,9 +1,10 @@
 //! Code generators: a checked [`Scene`](crate::ir::Scene) as source text
-//! in another language (`imp4c SCENE --emit rust`).
+//! in another language (`imp4c SCENE --emit rust`, `--emit wgsl`).
 //!
 //! In: a scene from the checker. Out: one self-contained source text per
 //! call. [`rust`] writes Rust functions for F, its interval extension and
-//! its gradient; [`build`] wraps it for users' build scripts.
+//! its gradient; [`build`] wraps it for users' build scripts; [`wgsl`]
+//! writes the GPU renderer's ray-cast shader.
 //!
 //! Invariants shared by the back ends:
 //! - Output depends only on the scene: nothing iterates a hash map, and
@@ -15,8 +16,10 @@
 
 pub mod build;
 pub mod rust;
+pub mod wgsl;
 
 pub use rust::{emit_rust, emit_rust_from};
+pub use wgsl::emit_wgsl;
 
 use std::collections::BTreeSet;
 

@@ -101,11 +101,15 @@ impl View {
 
     /// The half-extent `a` of the image plane at distance 1 (perspective)
     /// or in world units (orthographic).
-    fn half_height(&self) -> f64 {
+    pub fn half_height(&self) -> f64 {
         match self.projection {
             Projection::Perspective { fov } => (fov / 2.0).tan(),
             Projection::Orthographic { height } => height / 2.0,
         }
+    }
+
+    pub fn is_orthographic(&self) -> bool {
+        matches!(self.projection, Projection::Orthographic { .. })
     }
 
     /// The image-plane coordinates (s, t) of pixel (i, j)'s centre.

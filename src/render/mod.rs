@@ -21,6 +21,7 @@
 pub mod camera;
 pub mod cpu;
 mod field;
+pub mod gpu;
 pub mod image;
 
 use glam::{DMat4, DVec3, DVec4};
@@ -99,6 +100,8 @@ pub struct Renderer {
     fields: Vec<field::CompiledField>,
     params: Vec<f64>,
     prepared: Prepared,
+    /// Counts tree builds, so that a GPU backend knows when to upload them.
+    tree_generation: u64,
 }
 
 impl Renderer {
@@ -120,6 +123,7 @@ impl Renderer {
         let mut renderer = Renderer {
             fields,
             params: Vec::new(),
+            tree_generation: 0,
             prepared: Prepared {
                 view: View::new(&scene.camera, settings.width, settings.height),
                 surfaces: Vec::new(),
@@ -148,7 +152,18 @@ impl Renderer {
             surface.tree = Tree16::build(&surface.domain, depth, || field.box_oracle(&params))?;
         }
         self.params = params;
+        self.tree_generation += 1;
         Ok(())
+    }
+
+    /// The param values the trees were built for.
+    pub fn params(&self) -> &[f64] {
+        &self.params
+    }
+
+    /// Changes whenever the trees are rebuilt.
+    pub fn tree_generation(&self) -> u64 {
+        self.tree_generation
     }
 
     /// Replaces the camera and the image size.

@@ -1,0 +1,365 @@
+// The fixed part of every scene's shader: ray setup, 16-tree traversal,
+// sampling, bisection and shading, the same algorithm as the CPU reference
+// renderer (src/render/mod.rs and src/render/cpu.rs), in f32.
+//
+// The generator (src/codegen/wgsl/mod.rs) puts in front of this file what
+// depends on the scene: the constants SURFACE_COUNT, PARAM_SLOTS,
+// SILHOUETTE_COS, BOUNDARY_PIXELS and MAX_TREE_DEPTH, and the functions
+// `field_value(surface, p)` and `field_gradient(surface, p)`, which read the
+// params from `params`.
+
+// Changes with the camera or the image size: written every frame.
+struct Frame {
+    origin: vec4<f32>,
+    right: vec4<f32>,
+    up: vec4<f32>,
+    back: vec4<f32>,
+    background: vec4<f32>,
+    ambient: vec4<f32>,
+    // rgb; w is 1 when the highlight is drawn, 0 when the scene says `off`.
+    silhouette: vec4<f32>,
+    boundary: vec4<f32>,
+    size: vec2<u32>,
+    // `a` of the camera contract: tan(fov / 2), or height / 2.
+    half_height: f32,
+    orthographic: u32,
+    samples: u32,
+    bisection: u32,
+    light_count: u32,
+    // +inf and NaN, for the constants that WGSL cannot write as literals.
+    infinity: f32,
+    not_a_number: f32,
+}
+
+// One dispatch's pixels: the rectangle at `origin` of `size` pixels.
+struct Tile {
+    origin: vec2<u32>,
+    size: vec2<u32>,
+}
+
+struct Surface {
+    // Maps the surface's own coordinates to world coordinates (orthonormal).
+    rotate: mat4x4<f32>,
+    domain_lo: vec4<f32>,
+    domain_hi: vec4<f32>,
+    ambient: vec4<f32>,
+    diffuse: vec4<f32>,
+    specular: vec4<f32>,
+    // ka, kd, ks, shininess.
+    phong: vec4<f32>,
+    // The index of the tree's root in `cells`, and the tree's depth.
+    root_cell: u32,
+    tree_depth: u32,
+}
+
+struct Light {
+    // A point light's position, or a directional light's direction of travel.
+    vector: vec4<f32>,
+    // rgb; w is 1 for a point light, 0 for a directional one.
+    color: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(1) var<uniform> tile: Tile;
+@group(0) @binding(2) var<uniform> params: array<vec4<f32>, PARAM_SLOTS>;
+@group(0) @binding(3) var<storage, read> surfaces: array<Surface, SURFACE_COUNT>;
+@group(0) @binding(4) var<storage, read> lights: array<Light>;
+// Every surface's 16-tree, level after level: (index of the first kept
+// child, mask of the kept children: bit c is child c, whose bit a says
+// "upper half along axis a"). Kept children are contiguous, in order of c.
+@group(0) @binding(5) var<storage, read> cells: array<vec2<u32>>;
+// Per pixel of the tile: the linear colour and the depth (-1 for a miss).
+@group(0) @binding(6) var<storage, read_write> pixels: array<vec4<f32>>;
+
+const NO_ROOT: f32 = -1.0;
+const NO_SURFACE: u32 = 0xffffffffu;
+// Stands in for +inf, which WGSL cannot write.
+const FAR: f32 = 3.0e38;
+
+struct Ray {
+    origin: vec4<f32>,
+    dir: vec4<f32>,
+}
+
+// The camera contract (src/render/camera.rs): pixel (i, j), i from the left,
+// j from the top.
+fn camera_ray(i: u32, j: u32) -> Ray {
+    let w = f32(frame.size.x);
+    let h = f32(frame.size.y);
+    let a = frame.half_height;
+    let s = (2.0 * (f32(i) + 0.5) / w - 1.0) * a * (w / h);
+    let t = (1.0 - 2.0 * (f32(j) + 0.5) / h) * a;
+    if frame.orthographic == 1u {
+        return Ray(frame.origin + s * frame.right + t * frame.up, -frame.back);
+    }
+    return Ray(frame.origin, normalize(-frame.back + s * frame.right + t * frame.up));
+}
+
+// The t-range where the ray is inside the box, clipped to t >= 0; empty
+// when x > y. A zero direction component constrains nothing unless the
+// origin is outside that slab.
+fn ray_box(ray: Ray, lo: vec4<f32>, hi: vec4<f32>) -> vec2<f32> {
+    let parallel = ray.dir == vec4<f32>(0.0);
+    let safe = select(ray.dir, vec4<f32>(1.0), parallel);
+    let a = (lo - ray.origin) / safe;
+    let b = (hi - ray.origin) / safe;
+    let near = select(min(a, b), vec4<f32>(-FAR), parallel);
+    let far = select(max(a, b), vec4<f32>(FAR), parallel);
+    if any(parallel & ((ray.origin < lo) | (ray.origin > hi))) {
+        return vec2<f32>(1.0, 0.0);
+    }
+    let t0 = max(max(max(near.x, near.y), max(near.z, near.w)), 0.0);
+    let t1 = min(min(far.x, far.y), min(far.z, far.w));
+    return vec2<f32>(t0, t1);
+}
+
+fn sign_change(a: f32, b: f32) -> bool {
+    return (a <= 0.0 && b > 0.0) || (a > 0.0 && b <= 0.0);
+}
+
+// The sampler of one ray and surface: the span's sample intervals, of
+// which the leaves pick those to evaluate, in order.
+struct Scan {
+    surface: u32,
+    ray: Ray,
+    enter: f32,
+    step: f32,
+    limit: f32,
+    // The first interval not yet evaluated.
+    next: u32,
+    // F at sample `last_k`, or last_k = NO_SURFACE.
+    last_k: u32,
+    last_f: f32,
+    // Set when the scan is over; `root` is then the root or NO_ROOT.
+    done: bool,
+    root: f32,
+}
+
+fn value_at(scan: ptr<function, Scan>, t: f32) -> f32 {
+    return field_value((*scan).surface, (*scan).ray.origin + t * (*scan).ray.dir);
+}
+
+fn bisect(scan: ptr<function, Scan>, lo_start: f32, hi_start: f32, f_lo: f32) -> f32 {
+    var lo = lo_start;
+    var hi = hi_start;
+    let lo_inside = f_lo <= 0.0;
+    for (var k = 0u; k < frame.bisection; k++) {
+        let mid = 0.5 * (lo + hi);
+        let value = value_at(scan, mid);
+        if value == 0.0 {
+            return mid;
+        }
+        if (value <= 0.0) == lo_inside {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return 0.5 * (lo + hi);
+}
+
+// Evaluates the sample intervals that overlap a leaf's t-range [t0, t1],
+// one more on each side against rounding, and stops at a sign change.
+fn scan_leaf(scan: ptr<function, Scan>, t0: f32, t1: f32) {
+    let samples = i32(frame.samples);
+    let step = (*scan).step;
+    let first = max(i32(floor((t0 - (*scan).enter) / step)) - 1, 0);
+    let end = min(i32(floor((t1 - (*scan).enter) / step)) + 2, samples);
+    for (var k = max(first, i32((*scan).next)); k < end; k++) {
+        let t_a = (*scan).enter + f32(k) * step;
+        if t_a >= (*scan).limit {
+            (*scan).done = true;
+            return;
+        }
+        var f_a: f32;
+        if (*scan).last_k == u32(k) {
+            f_a = (*scan).last_f;
+        } else {
+            f_a = value_at(scan, t_a);
+        }
+        let t_b = (*scan).enter + f32(k + 1) * step;
+        let f_b = value_at(scan, t_b);
+        (*scan).last_k = u32(k + 1);
+        (*scan).last_f = f_b;
+        if sign_change(f_a, f_b) {
+            let root = bisect(scan, t_a, t_b, f_a);
+            (*scan).done = true;
+            if root < (*scan).limit {
+                (*scan).root = root;
+            }
+            return;
+        }
+        (*scan).next = u32(k + 1);
+    }
+}
+
+// The first root of surface `index` along `ray` (its own coordinates)
+// before `limit`, or NO_ROOT. The tree is walked front to back with one
+// cursor per level: children are tried in the order c = i ^ dir_mask, which
+// for halved cells is the order the ray crosses them.
+fn first_root(index: u32, ray: Ray, limit: f32) -> f32 {
+    let surface = surfaces[index];
+    let span = ray_box(ray, surface.domain_lo, surface.domain_hi);
+    if span.x > span.y || span.x >= limit {
+        return NO_ROOT;
+    }
+    var scan = Scan(index, ray, span.x, (span.y - span.x) / f32(frame.samples), limit,
+                    0u, NO_SURFACE, 0.0, false, NO_ROOT);
+    if !(scan.step > 0.0) {
+        return NO_ROOT;
+    }
+    if surface.tree_depth == 0u {
+        scan_leaf(&scan, span.x, span.y);
+        return scan.root;
+    }
+    let dir_mask = select(0u, 1u, ray.dir.x < 0.0) | select(0u, 2u, ray.dir.y < 0.0)
+        | select(0u, 4u, ray.dir.z < 0.0) | select(0u, 8u, ray.dir.w < 0.0);
+    var cell_at: array<u32, MAX_TREE_DEPTH>;
+    var cursor_at: array<u32, MAX_TREE_DEPTH>;
+    var lo_at: array<vec4<f32>, MAX_TREE_DEPTH>;
+    var hi_at: array<vec4<f32>, MAX_TREE_DEPTH>;
+    var level = 0u;
+    cell_at[0] = surface.root_cell;
+    cursor_at[0] = 0u;
+    lo_at[0] = surface.domain_lo;
+    hi_at[0] = surface.domain_hi;
+    loop {
+        if cursor_at[level] == 16u {
+            if level == 0u {
+                break;
+            }
+            level -= 1u;
+            continue;
+        }
+        let c = cursor_at[level] ^ dir_mask;
+        cursor_at[level] += 1u;
+        let cell = cells[cell_at[level]];
+        if (cell.y & (1u << c)) == 0u {
+            continue;
+        }
+        let lo = lo_at[level];
+        let hi = hi_at[level];
+        let mid = 0.5 * (lo + hi);
+        let upper = (vec4<u32>(c) & vec4<u32>(1u, 2u, 4u, 8u)) != vec4<u32>(0u);
+        let child_lo = select(lo, mid, upper);
+        let child_hi = select(mid, hi, upper);
+        let range = ray_box(ray, child_lo, child_hi);
+        if range.x > range.y {
+            continue;
+        }
+        if range.x >= limit {
+            return NO_ROOT;
+        }
+        if level + 1u == surface.tree_depth {
+            scan_leaf(&scan, range.x, range.y);
+            if scan.done {
+                return scan.root;
+            }
+        } else {
+            level += 1u;
+            cell_at[level] = cell.x + countOneBits(cell.y & ((1u << c) - 1u));
+            cursor_at[level] = 0u;
+            lo_at[level] = child_lo;
+            hi_at[level] = child_hi;
+        }
+    }
+    return NO_ROOT;
+}
+
+// Phong in R^4 (METHOD.md section 6) at world point p, normal n facing the ray.
+fn shade(surface: Surface, p: vec4<f32>, n: vec4<f32>, dir: vec4<f32>) -> vec3<f32> {
+    let eye = -dir;
+    var color = surface.phong.x * surface.ambient.rgb * frame.ambient.rgb;
+    for (var k = 0u; k < frame.light_count; k++) {
+        let light = lights[k];
+        var l: vec4<f32>;
+        if light.color.w == 1.0 {
+            l = normalize(light.vector - p);
+        } else {
+            l = normalize(-light.vector);
+        }
+        let n_dot_l = dot(n, l);
+        let diffuse = surface.phong.y * max(n_dot_l, 0.0) * surface.diffuse.rgb;
+        var specular = vec3<f32>(0.0);
+        if n_dot_l > 0.0 {
+            let reflected = 2.0 * n_dot_l * n - l;
+            let r_dot_e = max(dot(reflected, eye), 0.0);
+            var gloss = select(0.0, 1.0, surface.phong.w == 0.0);
+            if r_dot_e > 0.0 {
+                gloss = pow(r_dot_e, surface.phong.w);
+            }
+            specular = surface.phong.z * gloss * surface.specular.rgb;
+        }
+        color += (diffuse + specular) * light.color.rgb;
+    }
+    return color;
+}
+
+// The silhouette and boundary highlights (src/render/mod.rs, `highlight`).
+fn highlight(shaded: vec3<f32>, n_dot_dir: f32, boundary_distance: f32, band: f32) -> vec3<f32> {
+    var color = shaded;
+    if frame.silhouette.w == 1.0 {
+        let weight = clamp(1.0 - abs(n_dot_dir) / SILHOUETTE_COS, 0.0, 1.0);
+        color = mix(color, frame.silhouette.rgb, weight * weight * (3.0 - 2.0 * weight));
+    }
+    if frame.boundary.w == 1.0 {
+        let weight = clamp(1.0 - boundary_distance / band, 0.0, 1.0);
+        color = mix(color, frame.boundary.rgb, weight);
+    }
+    return color;
+}
+
+fn pixel_footprint(depth: f32) -> f32 {
+    let per_unit = 2.0 * frame.half_height / f32(frame.size.y);
+    return select(per_unit * depth, per_unit, frame.orthographic == 1u);
+}
+
+fn to_local(ray: Ray, rotate: mat4x4<f32>) -> Ray {
+    // v * m is transpose(m) * v: the inverse rotation.
+    return Ray(ray.origin * rotate, ray.dir * rotate);
+}
+
+// The colour and depth of one pixel.
+fn trace_pixel(i: u32, j: u32) -> vec4<f32> {
+    let ray = camera_ray(i, j);
+    var best_t = FAR;
+    var best = NO_SURFACE;
+    for (var index = 0u; index < SURFACE_COUNT; index++) {
+        let t = first_root(index, to_local(ray, surfaces[index].rotate), best_t);
+        if t != NO_ROOT {
+            best_t = t;
+            best = index;
+        }
+    }
+    if best == NO_SURFACE {
+        return vec4<f32>(frame.background.rgb, -1.0);
+    }
+    let surface = surfaces[best];
+    let local = to_local(ray, surface.rotate);
+    let local_point = local.origin + best_t * local.dir;
+    let g = surface.rotate * field_gradient(best, local_point);
+    let length_g = length(g);
+    var n = -ray.dir;
+    // No normal (a ridge, or 0 not a regular value): face the viewer.
+    if length_g > 0.0 && length_g < FAR {
+        n = g / length_g;
+    }
+    if dot(n, ray.dir) > 0.0 {
+        n = -n;
+    }
+    let p = ray.origin + best_t * ray.dir;
+    let shaded = shade(surface, p, n, ray.dir);
+    let to_boundary = max(min(local_point - surface.domain_lo, surface.domain_hi - local_point),
+                          vec4<f32>(0.0));
+    let distance = min(min(to_boundary.x, to_boundary.y), min(to_boundary.z, to_boundary.w));
+    let band = BOUNDARY_PIXELS * pixel_footprint(best_t);
+    return vec4<f32>(highlight(shaded, dot(n, ray.dir), distance, band), best_t);
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= tile.size.x || id.y >= tile.size.y {
+        return;
+    }
+    pixels[id.y * tile.size.x + id.x] = trace_pixel(tile.origin.x + id.x, tile.origin.y + id.y);
+}

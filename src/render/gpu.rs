@@ -1,0 +1,613 @@
+//! The GPU backend: the scene's WGSL ray-cast shader
+//! ([`crate::codegen::wgsl`]) run by wgpu, headless, in a compute pass.
+//!
+//! In: a [`Renderer`] (the CPU side: 16-trees for the current params, the
+//! view and the settings). Out: the same [`Picture`] the CPU backend makes,
+//! within f32 precision.
+//!
+//! Lifetime: a [`GpuRenderer`] owns the device, the pipeline and every
+//! buffer, and keeps them between frames. Each [`GpuRenderer::render`]
+//! writes the small uniforms (camera, settings, params); the tree cells are
+//! uploaded only when the renderer's trees were rebuilt (a param changed),
+//! and the shader and pipeline are made once, in [`GpuRenderer::new`].
+//!
+//! Invariants:
+//! - The shader is validated by naga before it reaches the device; a
+//!   failure is [`GpuError::InvalidShader`], a bug in imp4. Errors the
+//!   device reports are caught in error scopes or by the uncaptured-error
+//!   handler and returned, never raised as panics inside wgpu.
+//! - Host-side buffer layouts are read from the validated naga module
+//!   ([`StructBytes`]), so the Rust side cannot drift from the WGSL structs.
+//! - An image is cast in tiles of at most [`TILE_SIDE`]² pixels, one
+//!   submission each, so that no dispatch runs long enough for a GPU
+//!   watchdog to kill it.
+
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use glam::{DVec3, DVec4};
+
+use super::{Picture, Renderer};
+use crate::codegen::wgsl::{emit_wgsl, validate, InvalidShader, ENTRY_POINT, WORKGROUP_SIDE};
+use crate::ir::{Light, Scene};
+use crate::tree16::Tree16;
+
+/// The largest tile side, in pixels.
+pub const TILE_SIDE: u32 = 256;
+
+/// Bytes per pixel of the output: a `vec4<f32>` of colour and depth.
+const PIXEL_BYTES: u64 = 16;
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum GpuError {
+    /// No adapter: no GPU and no software Vulkan driver (lavapipe).
+    NoAdapter,
+    /// The adapter refused a device.
+    Device(String),
+    /// The generated shader failed naga's validation: a bug in imp4.
+    InvalidShader(InvalidShader),
+    /// The trees need more storage than one buffer binding may hold.
+    TreeTooLarge { bytes: u64, limit: u64 },
+    /// An error the device reported while building or running.
+    Runtime(String),
+}
+
+impl std::fmt::Display for GpuError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GpuError::NoAdapter => write!(
+                f,
+                "no GPU adapter found (without a GPU, Mesa's lavapipe provides one: \
+                 apt-get install mesa-vulkan-drivers); use --backend cpu"
+            ),
+            GpuError::Device(message) => write!(f, "the GPU refused a device: {message}"),
+            GpuError::InvalidShader(invalid) => invalid.fmt(f),
+            GpuError::TreeTooLarge { bytes, limit } => write!(
+                f,
+                "the 16-trees need {bytes} bytes on the GPU, more than its limit of {limit} \
+                 for one buffer: lower `tree_depth` (or pass --tree-depth), or use --backend cpu"
+            ),
+            GpuError::Runtime(message) => write!(f, "the GPU reported an error: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for GpuError {}
+
+/// A device and its queue on the best adapter there is.
+pub struct Gpu {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+    /// Errors the device raised outside an error scope, in order.
+    uncaptured: Arc<Mutex<Vec<String>>>,
+}
+
+impl Gpu {
+    /// Opens the adapter wgpu prefers (a discrete GPU over an integrated one
+    /// over a software one; `WGPU_BACKEND` and `WGPU_ADAPTER_NAME` steer it).
+    pub fn new() -> Result<Gpu, GpuError> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            ..Default::default()
+        }))
+        .map_err(|_| GpuError::NoAdapter)?;
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("imp4"),
+            // Big trees need the adapter's largest storage buffers.
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+        let uncaptured = Arc::new(Mutex::new(Vec::new()));
+        let sink = Arc::clone(&uncaptured);
+        device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
+            sink.lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(error.to_string());
+        }));
+        Ok(Gpu {
+            device,
+            queue,
+            info,
+            uncaptured,
+        })
+    }
+
+    /// The adapter's name, backend and kind, as `-v` reports it.
+    pub fn adapter(&self) -> String {
+        format!(
+            "{} ({:?}, {:?})",
+            self.info.name, self.info.backend, self.info.device_type
+        )
+    }
+
+    /// The first error the device raised outside a scope since the last call.
+    fn take_uncaptured(&self) -> Result<(), GpuError> {
+        let mut errors = self.uncaptured.lock().unwrap_or_else(|e| e.into_inner());
+        let first = errors.drain(..).next();
+        match first {
+            Some(message) => Err(GpuError::Runtime(message)),
+            None => Ok(()),
+        }
+    }
+
+    /// Runs `build` in a validation and out-of-memory error scope.
+    fn scoped<T>(&self, build: impl FnOnce(&wgpu::Device) -> T) -> Result<T, GpuError> {
+        let memory = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let value = build(&self.device);
+        let errors = [
+            pollster::block_on(validation.pop()),
+            pollster::block_on(memory.pop()),
+        ];
+        match errors.into_iter().flatten().next() {
+            Some(error) => Err(GpuError::Runtime(error.to_string())),
+            None => Ok(value),
+        }
+    }
+}
+
+/// Times `-v` reports for the GPU backend.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GpuTimes {
+    /// Generating and validating the shader, and creating the pipeline.
+    pub pipeline: Duration,
+    /// Uploading the trees, casting and reading back, for the last frame.
+    pub render: Duration,
+}
+
+/// The scene's pipeline and buffers on one device, kept between frames.
+pub struct GpuRenderer {
+    gpu: Gpu,
+    module: naga::Module,
+    pipeline: wgpu::ComputePipeline,
+    frame: wgpu::Buffer,
+    tile: wgpu::Buffer,
+    params: wgpu::Buffer,
+    surfaces: wgpu::Buffer,
+    lights: wgpu::Buffer,
+    /// Made on the first frame, remade when the trees outgrow it.
+    cells: Option<wgpu::Buffer>,
+    output: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    bind_group: Option<wgpu::BindGroup>,
+    /// The renderer's tree generation that `cells` holds.
+    uploaded: Option<u64>,
+    /// Pipelines created so far: one, however many frames.
+    pipelines_built: u32,
+    times: GpuTimes,
+}
+
+impl GpuRenderer {
+    /// Generates, validates and compiles the scene's shader on `gpu`.
+    pub fn new(gpu: Gpu, scene: &Scene) -> Result<GpuRenderer, GpuError> {
+        let start = Instant::now();
+        let source = emit_wgsl(scene, None);
+        let (module, _) = validate(&source).map_err(GpuError::InvalidShader)?;
+        let pipeline = gpu.scoped(|device| {
+            let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("imp4 ray cast"),
+                source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
+            });
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("imp4 ray cast"),
+                layout: None,
+                module: &shader,
+                entry_point: Some(ENTRY_POINT),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        })?;
+        let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        let struct_size = |name: &str| u64::from(StructBytes::new(&module, name).size());
+        let output_size = u64::from(TILE_SIDE * TILE_SIDE) * PIXEL_BYTES;
+        let renderer = GpuRenderer {
+            frame: buffer("frame", struct_size("Frame"), uniform),
+            tile: buffer("tile", struct_size("Tile"), uniform),
+            params: buffer(
+                "params",
+                16 * crate::codegen::wgsl::param_slots(scene.params.len()) as u64,
+                uniform,
+            ),
+            surfaces: buffer(
+                "surfaces",
+                struct_size("Surface") * scene.surfaces.len() as u64,
+                storage,
+            ),
+            lights: buffer(
+                "lights",
+                struct_size("Light") * scene.lights.len().max(1) as u64,
+                storage,
+            ),
+            cells: None,
+            output: buffer(
+                "pixels",
+                output_size,
+                wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            ),
+            readback: buffer(
+                "readback",
+                output_size,
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            ),
+            bind_group: None,
+            uploaded: None,
+            pipelines_built: 1,
+            times: GpuTimes {
+                pipeline: start.elapsed(),
+                render: Duration::ZERO,
+            },
+            module,
+            pipeline,
+            gpu,
+        };
+        renderer.gpu.take_uncaptured()?;
+        Ok(renderer)
+    }
+
+    pub fn adapter(&self) -> String {
+        self.gpu.adapter()
+    }
+
+    /// Pipelines created by this renderer: 1, since nothing a frame changes
+    /// (camera, params, trees) needs a new one.
+    pub fn pipelines_built(&self) -> u32 {
+        self.pipelines_built
+    }
+
+    pub fn times(&self) -> &GpuTimes {
+        &self.times
+    }
+
+    /// Renders the renderer's current view, params and trees.
+    pub fn render(
+        &mut self,
+        renderer: &Renderer,
+        progress: &dyn Fn(),
+    ) -> Result<Picture, GpuError> {
+        let start = Instant::now();
+        if self.uploaded != Some(renderer.tree_generation()) {
+            self.upload_trees(renderer)?;
+        }
+        self.write_frame(renderer);
+        let (width, height) = renderer.size();
+        let mut picture = Picture {
+            width,
+            height,
+            color: vec![DVec3::ZERO; (width * height) as usize],
+            depth: vec![f64::INFINITY; (width * height) as usize],
+        };
+        for tile_y in (0..height).step_by(TILE_SIDE as usize) {
+            for tile_x in (0..width).step_by(TILE_SIDE as usize) {
+                let size = (
+                    TILE_SIDE.min(width - tile_x),
+                    TILE_SIDE.min(height - tile_y),
+                );
+                let pixels = self.cast_tile((tile_x, tile_y), size)?;
+                for (row, chunk) in pixels.chunks_exact(size.0 as usize).enumerate() {
+                    let first = ((tile_y + row as u32) * width + tile_x) as usize;
+                    for (k, pixel) in chunk.iter().enumerate() {
+                        picture.color[first + k] = DVec3::new(
+                            f64::from(pixel[0]),
+                            f64::from(pixel[1]),
+                            f64::from(pixel[2]),
+                        );
+                        picture.depth[first + k] = if pixel[3] < 0.0 {
+                            f64::INFINITY
+                        } else {
+                            f64::from(pixel[3])
+                        };
+                    }
+                }
+                progress();
+            }
+        }
+        self.times.render = start.elapsed();
+        Ok(picture)
+    }
+
+    /// The number of tiles a `width` x `height` image is cast in.
+    pub fn tile_count(width: u32, height: u32) -> u64 {
+        u64::from(width.div_ceil(TILE_SIDE)) * u64::from(height.div_ceil(TILE_SIDE))
+    }
+
+    /// Uploads every surface's tree and the surfaces that point into it.
+    fn upload_trees(&mut self, renderer: &Renderer) -> Result<(), GpuError> {
+        let mut cells: Vec<u32> = Vec::new();
+        let mut surfaces = Vec::new();
+        let layout = StructBytes::new(&self.module, "Surface");
+        for surface in renderer.surfaces() {
+            let root = (cells.len() / 2) as u32;
+            append_cells(&surface.tree, root, &mut cells);
+            let mut bytes = layout.clone();
+            let columns = surface.rotate.to_cols_array_2d();
+            bytes.mat4("rotate", columns.map(|c| c.map(|v| v as f32)));
+            bytes.vec4("domain_lo", surface.domain.lo);
+            bytes.vec4("domain_hi", surface.domain.hi);
+            let material = &surface.material;
+            bytes.vec4("ambient", material.ambient.extend(0.0));
+            bytes.vec4("diffuse", material.diffuse.extend(0.0));
+            bytes.vec4("specular", material.specular.extend(0.0));
+            bytes.vec4(
+                "phong",
+                DVec4::new(material.ka, material.kd, material.ks, material.shininess),
+            );
+            bytes.u32("root_cell", root);
+            bytes.u32("tree_depth", surface.tree.depth);
+            surfaces.extend_from_slice(&bytes.bytes);
+        }
+        let bytes: Vec<u8> = cells.iter().flat_map(|c| c.to_le_bytes()).collect();
+        let limit = self.gpu.device.limits().max_storage_buffer_binding_size;
+        if bytes.len() as u64 > limit {
+            return Err(GpuError::TreeTooLarge {
+                bytes: bytes.len() as u64,
+                limit,
+            });
+        }
+        let fits = self
+            .cells
+            .as_ref()
+            .is_some_and(|buffer| buffer.size() >= bytes.len() as u64);
+        if !fits {
+            let buffer = self.gpu.scoped(|device| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("cells"),
+                    size: bytes.len() as u64,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            })?;
+            self.cells = Some(buffer);
+            self.bind_group = None;
+        }
+        let cells_buffer = self.cells.as_ref().expect("made above");
+        self.gpu.queue.write_buffer(cells_buffer, 0, &bytes);
+        self.gpu.queue.write_buffer(&self.surfaces, 0, &surfaces);
+        if self.bind_group.is_none() {
+            let entries: Vec<wgpu::BindGroupEntry> = [
+                &self.frame,
+                &self.tile,
+                &self.params,
+                &self.surfaces,
+                &self.lights,
+                cells_buffer,
+                &self.output,
+            ]
+            .iter()
+            .enumerate()
+            .map(|(binding, buffer)| wgpu::BindGroupEntry {
+                binding: binding as u32,
+                resource: buffer.as_entire_binding(),
+            })
+            .collect();
+            let layout = self.pipeline.get_bind_group_layout(0);
+            let bind_group = self.gpu.scoped(|device| {
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("imp4 ray cast"),
+                    layout: &layout,
+                    entries: &entries,
+                })
+            })?;
+            self.bind_group = Some(bind_group);
+        }
+        self.uploaded = Some(renderer.tree_generation());
+        Ok(())
+    }
+
+    /// Writes the camera, settings, lights and params.
+    fn write_frame(&self, renderer: &Renderer) {
+        let prepared = renderer.prepared();
+        let view = &prepared.view;
+        let settings = &prepared.settings;
+        let mut frame = StructBytes::new(&self.module, "Frame");
+        frame.vec4("origin", view.from);
+        frame.vec4("right", view.frame.right);
+        frame.vec4("up", view.frame.up);
+        frame.vec4("back", view.frame.back);
+        frame.vec4("background", settings.background.extend(0.0));
+        frame.vec4("ambient", settings.ambient.extend(0.0));
+        let highlight = |color: Option<DVec3>| match color {
+            Some(color) => color.extend(1.0),
+            None => DVec4::ZERO,
+        };
+        frame.vec4("silhouette", highlight(settings.silhouette));
+        frame.vec4("boundary", highlight(settings.boundary));
+        frame.u32("size", view.width);
+        frame.u32_at("size", 4, view.height);
+        frame.f32("half_height", view.half_height() as f32);
+        frame.u32("orthographic", u32::from(view.is_orthographic()));
+        frame.u32("samples", settings.samples);
+        frame.u32("bisection", settings.bisection);
+        frame.u32("light_count", prepared.lights.len() as u32);
+        frame.f32("infinity", f32::INFINITY);
+        frame.f32("not_a_number", f32::NAN);
+        self.gpu.queue.write_buffer(&self.frame, 0, &frame.bytes);
+
+        let mut lights = Vec::new();
+        for light in &prepared.lights {
+            let mut bytes = StructBytes::new(&self.module, "Light");
+            let (vector, color, kind) = match *light {
+                Light::Point { position, color } => (position, color, 1.0),
+                Light::Directional { direction, color } => (direction, color, 0.0),
+            };
+            bytes.vec4("vector", vector);
+            bytes.vec4("color", color.extend(kind));
+            lights.extend_from_slice(&bytes.bytes);
+        }
+        if !lights.is_empty() {
+            self.gpu.queue.write_buffer(&self.lights, 0, &lights);
+        }
+
+        let mut params = vec![0u8; self.params.size() as usize];
+        for (slot, value) in params.chunks_exact_mut(4).zip(renderer.params()) {
+            slot.copy_from_slice(&(*value as f32).to_le_bytes());
+        }
+        self.gpu.queue.write_buffer(&self.params, 0, &params);
+    }
+
+    /// Casts one tile and reads its pixels back, row-major.
+    fn cast_tile(&self, origin: (u32, u32), size: (u32, u32)) -> Result<Vec<[f32; 4]>, GpuError> {
+        let mut tile = StructBytes::new(&self.module, "Tile");
+        tile.u32("origin", origin.0);
+        tile.u32_at("origin", 4, origin.1);
+        tile.u32("size", size.0);
+        tile.u32_at("size", 4, size.1);
+        self.gpu.queue.write_buffer(&self.tile, 0, &tile.bytes);
+
+        let bind_group = self.bind_group.as_ref().expect("trees uploaded first");
+        let bytes = u64::from(size.0 * size.1) * PIXEL_BYTES;
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("imp4 ray cast"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, bind_group, &[]);
+            pass.dispatch_workgroups(
+                size.0.div_ceil(WORKGROUP_SIDE),
+                size.1.div_ceil(WORKGROUP_SIDE),
+                1,
+            );
+        }
+        encoder.copy_buffer_to_buffer(&self.output, 0, &self.readback, 0, bytes);
+        self.gpu.queue.submit([encoder.finish()]);
+
+        let slice = self.readback.slice(..bytes);
+        let (sender, receiver) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |result| {
+            // The receiver waits below; a failed send means it gave up.
+            let _ = sender.send(result);
+        });
+        self.gpu
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Runtime(e.to_string()))?;
+        self.gpu.take_uncaptured()?;
+        receiver
+            .recv()
+            .map_err(|e| GpuError::Runtime(e.to_string()))?
+            .map_err(|e| GpuError::Runtime(e.to_string()))?;
+        let pixels = {
+            let data = slice
+                .get_mapped_range()
+                .map_err(|e| GpuError::Runtime(e.to_string()))?;
+            data.chunks_exact(PIXEL_BYTES as usize)
+                .map(|p| {
+                    std::array::from_fn(|k| {
+                        f32::from_le_bytes(p[4 * k..4 * k + 4].try_into().expect("4 bytes"))
+                    })
+                })
+                .collect()
+        };
+        self.readback.unmap();
+        Ok(pixels)
+    }
+}
+
+/// Appends `tree`'s cells as (first child, child mask) pairs, its root at
+/// index `root` of the whole cell array.
+fn append_cells(tree: &Tree16, root: u32, out: &mut Vec<u32>) {
+    for cell in &tree.cells {
+        let first_child = if cell.child_count == 0 {
+            0
+        } else {
+            root + cell.first_child
+        };
+        let centre = cell.centre();
+        let mut mask = 0u32;
+        for child in &tree.cells[cell.first_child as usize..][..cell.child_count as usize] {
+            let upper = (0..4).filter(|&a| child.lo[a] >= centre[a]);
+            mask |= 1 << upper.fold(0, |c, a| c | (1 << a));
+        }
+        out.extend([first_child, mask]);
+    }
+}
+
+/// The bytes of one WGSL struct, written member by member at the offsets
+/// naga computed for the validated shader.
+#[derive(Clone)]
+struct StructBytes<'m> {
+    members: &'m [naga::StructMember],
+    bytes: Vec<u8>,
+}
+
+impl<'m> StructBytes<'m> {
+    /// A zeroed instance of the struct `name`.
+    ///
+    /// Panics if the shader has no such struct: raycast.wgsl is part of
+    /// imp4, and every GPU test would fail.
+    fn new(module: &'m naga::Module, name: &str) -> Self {
+        let (members, span) = module
+            .types
+            .iter()
+            .find_map(|(_, ty)| match &ty.inner {
+                naga::TypeInner::Struct { members, span } if ty.name.as_deref() == Some(name) => {
+                    Some((members.as_slice(), *span))
+                }
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("raycast.wgsl defines no struct {name}"));
+        StructBytes {
+            members,
+            bytes: vec![0; span as usize],
+        }
+    }
+
+    fn size(&self) -> u32 {
+        self.bytes.len() as u32
+    }
+
+    fn put(&mut self, member: &str, at: usize, word: [u8; 4]) {
+        let offset = self
+            .members
+            .iter()
+            .find(|m| m.name.as_deref() == Some(member))
+            .unwrap_or_else(|| panic!("raycast.wgsl's struct has no member {member}"))
+            .offset as usize;
+        self.bytes[offset + at..offset + at + 4].copy_from_slice(&word);
+    }
+
+    fn f32(&mut self, member: &str, value: f32) {
+        self.put(member, 0, value.to_le_bytes());
+    }
+
+    fn u32(&mut self, member: &str, value: u32) {
+        self.put(member, 0, value.to_le_bytes());
+    }
+
+    /// Component `at / 4` of a vector member.
+    fn u32_at(&mut self, member: &str, at: usize, value: u32) {
+        self.put(member, at, value.to_le_bytes());
+    }
+
+    fn vec4(&mut self, member: &str, value: DVec4) {
+        for (k, v) in value.to_array().into_iter().enumerate() {
+            self.put(member, 4 * k, (v as f32).to_le_bytes());
+        }
+    }
+
+    fn mat4(&mut self, member: &str, columns: [[f32; 4]; 4]) {
+        for (k, v) in columns.into_iter().flatten().enumerate() {
+            self.put(member, 4 * k, v.to_le_bytes());
+        }
+    }
+}

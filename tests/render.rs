@@ -1,11 +1,16 @@
-//! The renderer against exact answers: depths of a hypersphere (METHOD.md
-//! section 4), diffuse lighting, domain clipping and the 16-tree.
+//! The renderers against exact answers: depths of a hypersphere (METHOD.md
+//! section 4), diffuse lighting and domain clipping, each on the CPU and the
+//! GPU backend (`NAME::cpu`, `NAME::gpu`), and the 16-tree.
+
+mod common;
 
 use glam::{DMat4, DVec4};
 use imp4::check::check_file;
 use imp4::ir::Scene;
 use imp4::render::image::srgb_decode;
 use imp4::render::{Overrides, Picture, Renderer};
+
+use common::{render_on, Backend};
 
 const CENTRE: [f64; 4] = [0.3, -0.2, 0.1, 0.25];
 const RADIUS: f64 = 0.9;
@@ -35,13 +40,21 @@ render {{ width = 48; height = 36; ambient = rgb(0, 0, 0); silhouette = off; bou
     )
 }
 
-fn render(scene: &Scene, tree_depth: u32) -> Picture {
+/// The picture on `backend`; None when a GPU test is skipped.
+fn render(scene: &Scene, tree_depth: u32, backend: Backend) -> Option<Picture> {
     let overrides = Overrides {
         tree_depth: Some(tree_depth),
         ..Overrides::default()
     };
     let renderer = Renderer::new(scene, scene.default_params(), overrides).unwrap();
-    renderer.render_cpu(&|| ()).0
+    render_on(backend, scene, &renderer)
+}
+
+on_both_backends! {
+    perspective_depths_match_the_exact_root => perspective_depths;
+    orthographic_depths_match_the_exact_root => orthographic_depths;
+    diffuse_light_along_the_view_gives_n_dot_back => diffuse_light;
+    a_root_outside_the_domain_is_skipped => root_outside_the_domain;
 }
 
 /// The world centre of the rotated sphere.
@@ -79,33 +92,38 @@ fn check_depths(scene: &Scene, picture: &Picture) -> usize {
     hits
 }
 
-#[test]
-fn perspective_depths_match_the_exact_root() {
+fn perspective_depths(backend: Backend) {
     let scene = scene(&sphere_scene(
         "from = (0.5, 0.3, -0.4, 4); to = (0, 0, 0, 0); fov = 40deg;",
         "",
     ));
-    let hits = check_depths(&scene, &render(&scene, 4));
+    let Some(picture) = render(&scene, 4, backend) else {
+        return;
+    };
+    let hits = check_depths(&scene, &picture);
     assert!(hits > 200, "{hits}");
 }
 
-#[test]
-fn orthographic_depths_match_the_exact_root() {
+fn orthographic_depths(backend: Backend) {
     let scene = scene(&sphere_scene(
         "from = (0, 0, 0, 4); to = (0.2, 0, 0.1, 0); projection = orthographic; height = 3;",
         "",
     ));
-    let hits = check_depths(&scene, &render(&scene, 3));
+    let Some(picture) = render(&scene, 3, backend) else {
+        return;
+    };
+    let hits = check_depths(&scene, &picture);
     assert!(hits > 200, "{hits}");
 }
 
-#[test]
-fn diffuse_light_along_the_view_gives_n_dot_back() {
+fn diffuse_light(backend: Backend) {
     let scene = scene(&sphere_scene(
         "from = (0, 0, 0, 4); to = (0, 0, 0, 0); fov = 40deg;",
         "",
     ));
-    let picture = render(&scene, 4);
+    let Some(picture) = render(&scene, 4, backend) else {
+        return;
+    };
     let renderer = Renderer::new(&scene, vec![], Overrides::default()).unwrap();
     let view = renderer.prepared().view;
     let centre = world_centre(&scene);
@@ -129,8 +147,7 @@ fn diffuse_light_along_the_view_gives_n_dot_back() {
     assert!(checked > 200);
 }
 
-#[test]
-fn a_root_outside_the_domain_is_skipped() {
+fn root_outside_the_domain(backend: Backend) {
     // The sphere's front (w > 0.2) is cut away: rays see its back, w < 0.
     let text = "import \"shapes\";
 surface s { f(p) = hypersphere(p, 1); domain = box([-2, 2], [-2, 2], [-2, 2], [-2, 0.2]); }
@@ -138,7 +155,9 @@ camera { from = (0, 0, 0, 4); to = (0, 0, 0, 0); fov = 40deg; }
 light directional { direction = (0, 0, 0, -1); }
 render { width = 32; height = 32; }";
     let scene = scene(text);
-    let picture = render(&scene, 4);
+    let Some(picture) = render(&scene, 4, backend) else {
+        return;
+    };
     let renderer = Renderer::new(&scene, vec![], Overrides::default()).unwrap();
     let view = renderer.prepared().view;
     let mut checked = 0;

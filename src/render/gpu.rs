@@ -166,6 +166,7 @@ pub struct GpuTimes {
 pub struct GpuRenderer {
     gpu: Gpu,
     module: naga::Module,
+    layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
     frame: wgpu::Buffer,
     tile: wgpu::Buffer,
@@ -190,19 +191,26 @@ impl GpuRenderer {
         let start = Instant::now();
         let source = emit_wgsl(scene, None);
         let (module, _) = validate(&source).map_err(GpuError::InvalidShader)?;
-        let pipeline = gpu.scoped(|device| {
+        let (layout, pipeline) = gpu.scoped(|device| {
             let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("imp4 ray cast"),
                 source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
             });
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let layout = bind_group_layout(device);
+            let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("imp4 ray cast"),
-                layout: None,
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("imp4 ray cast"),
+                layout: Some(&pipeline_layout),
                 module: &shader,
                 entry_point: Some(ENTRY_POINT),
                 compilation_options: Default::default(),
                 cache: None,
-            })
+            });
+            (layout, pipeline)
         })?;
         let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
             gpu.device.create_buffer(&wgpu::BufferDescriptor {
@@ -253,6 +261,7 @@ impl GpuRenderer {
                 render: Duration::ZERO,
             },
             module,
+            layout,
             pipeline,
             gpu,
         };
@@ -262,6 +271,11 @@ impl GpuRenderer {
 
     pub fn adapter(&self) -> String {
         self.gpu.adapter()
+    }
+
+    /// Gives the device back, for a renderer of another scene.
+    pub fn into_gpu(self) -> Gpu {
+        self.gpu
     }
 
     /// Pipelines created by this renderer: 1, since nothing a frame changes
@@ -395,11 +409,10 @@ impl GpuRenderer {
                 resource: buffer.as_entire_binding(),
             })
             .collect();
-            let layout = self.pipeline.get_bind_group_layout(0);
             let bind_group = self.gpu.scoped(|device| {
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("imp4 ray cast"),
-                    layout: &layout,
+                    layout: &self.layout,
                     entries: &entries,
                 })
             })?;
@@ -521,6 +534,40 @@ impl GpuRenderer {
         self.readback.unmap();
         Ok(pixels)
     }
+}
+
+/// The bindings of raycast.wgsl, in its order: the frame, tile and params
+/// uniforms, the surfaces, lights and cells (read-only storage) and the
+/// pixels (read-write storage). Explicit, because a layout derived from
+/// the shader would drop the params of a scene without any.
+fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let kinds = [
+        wgpu::BufferBindingType::Uniform,
+        wgpu::BufferBindingType::Uniform,
+        wgpu::BufferBindingType::Uniform,
+        wgpu::BufferBindingType::Storage { read_only: true },
+        wgpu::BufferBindingType::Storage { read_only: true },
+        wgpu::BufferBindingType::Storage { read_only: true },
+        wgpu::BufferBindingType::Storage { read_only: false },
+    ];
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = kinds
+        .into_iter()
+        .enumerate()
+        .map(|(binding, ty)| wgpu::BindGroupLayoutEntry {
+            binding: binding as u32,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("imp4 ray cast"),
+        entries: &entries,
+    })
 }
 
 /// Appends `tree`'s cells as (first child, child mask) pairs, its root at

@@ -6,6 +6,9 @@ use std::path::{Path, PathBuf};
 
 use imp4::check::Checked;
 use imp4::diagnostics::render;
+use imp4::ir::Scene;
+use imp4::render::gpu::{Gpu, GpuRenderer};
+use imp4::render::{Picture, Renderer};
 
 /// The repository root; tests run from here so that rendered paths are relative.
 pub fn root() -> &'static Path {
@@ -37,4 +40,61 @@ pub fn imp4_files(folder: &str) -> Vec<String> {
         .iter()
         .map(|path| format!("{folder}/{}", path.file_name().unwrap().to_string_lossy()))
         .collect()
+}
+
+/// A GPU device, or None after saying loudly that the calling test is
+/// skipped. With `IMP4_REQUIRE_GPU=1` (as CI sets it) a missing adapter
+/// fails the test instead.
+pub fn gpu_or_skip() -> Option<Gpu> {
+    let test = std::thread::current()
+        .name()
+        .unwrap_or("a GPU test")
+        .to_string();
+    match Gpu::new() {
+        Ok(gpu) => Some(gpu),
+        Err(error) => {
+            if std::env::var_os("IMP4_REQUIRE_GPU").is_some_and(|v| v == "1") {
+                panic!("{test}: IMP4_REQUIRE_GPU=1, but {error}");
+            }
+            eprintln!("SKIPPED {test}: {error}");
+            None
+        }
+    }
+}
+
+/// Which renderer a test runs on.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Backend {
+    Cpu,
+    Gpu,
+}
+
+/// `renderer`'s picture of `scene` on `backend`; None when the backend is
+/// the GPU and the test is skipped.
+pub fn render_on(backend: Backend, scene: &Scene, renderer: &Renderer) -> Option<Picture> {
+    match backend {
+        Backend::Cpu => Some(renderer.render_cpu(&|| ()).0),
+        Backend::Gpu => {
+            let mut gpu = GpuRenderer::new(gpu_or_skip()?, scene).expect("the GPU backend starts");
+            Some(gpu.render(renderer, &|| ()).expect("the GPU renders"))
+        }
+    }
+}
+
+/// Runs a test body `fn(Backend)` once per backend, as `NAME::cpu` and
+/// `NAME::gpu`.
+#[macro_export]
+macro_rules! on_both_backends {
+    ($($name:ident => $body:ident;)*) => {$(
+        mod $name {
+            #[test]
+            fn cpu() {
+                super::$body($crate::common::Backend::Cpu)
+            }
+            #[test]
+            fn gpu() {
+                super::$body($crate::common::Backend::Gpu)
+            }
+        }
+    )*};
 }

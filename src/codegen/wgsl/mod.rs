@@ -46,8 +46,19 @@ pub const ENTRY_POINT: &str = "main";
 /// Pixels per workgroup side (`@workgroup_size(8, 8)` in raycast.wgsl).
 pub const WORKGROUP_SIDE: u32 = 8;
 
-/// The shader for `scene`; `source`, if given, is named in the header.
+/// The shader for `scene`: its generated part, then the fixed files;
+/// `source`, if given, is named in the header.
 pub fn emit_wgsl(scene: &Scene, source: Option<&Path>) -> String {
+    let mut out = emit_scene_part(scene, source);
+    out.push_str(MATH_WGSL);
+    out.push('\n');
+    out.push_str(RAYCAST_WGSL);
+    out
+}
+
+/// The part of the shader that depends on the scene (what the snapshot
+/// tests review): constants, dispatchers and each surface's functions.
+pub fn emit_scene_part(scene: &Scene, source: Option<&Path>) -> String {
     let mut w = Writer::new();
     match source {
         Some(path) => w.line(&format!(
@@ -144,11 +155,7 @@ pub fn emit_wgsl(scene: &Scene, source: Option<&Path>) -> String {
         w.close("}");
     }
     w.line("");
-    let mut out = w.finish();
-    out.push_str(MATH_WGSL);
-    out.push('\n');
-    out.push_str(RAYCAST_WGSL);
-    out
+    w.finish()
 }
 
 /// The `vec4<f32>` slots that hold `count` params: at least one, since a

@@ -5,6 +5,8 @@ use std::process::{Command, Output};
 
 use imp4::render::image::read_pfm;
 
+mod common;
+
 fn imp4c(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_imp4c"))
         .args(args)
@@ -97,7 +99,6 @@ fn bad_flags_exit_2_before_any_work() {
         (&["--tree-depth", "11"], "--tree-depth"),
         (&["--samples", "0"], "--samples"),
         (&["-o", "/nonexistent-folder/x.png"], "cannot write"),
-        (&["--backend", "gpu"], "not available yet"),
     ];
     for (flags, message) in cases {
         let mut args = vec![scene.as_str()];
@@ -111,6 +112,82 @@ fn bad_flags_exit_2_before_any_work() {
         );
     }
     assert!(!dir.path().join("hypersphere.png").exists());
+}
+
+/// `imp4c` with wgpu limited to a backend this platform lacks: no adapter.
+fn imp4c_without_adapter(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_imp4c"))
+        .args(args)
+        .current_dir(dir)
+        .env(
+            "WGPU_BACKEND",
+            if cfg!(target_os = "macos") {
+                "dx12"
+            } else {
+                "metal"
+            },
+        )
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn without_an_adapter_gpu_fails_and_auto_falls_back_to_the_cpu() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = example("hypersphere.imp4");
+    let args = [scene.as_str(), "--width", "16", "--height", "12"];
+    let gpu = imp4c_without_adapter(&[&args[..], &["--backend", "gpu"]].concat(), dir.path());
+    assert_eq!(gpu.status.code(), Some(2));
+    assert!(
+        stderr(&gpu).contains("no GPU adapter found"),
+        "{}",
+        stderr(&gpu)
+    );
+    assert!(!dir.path().join("hypersphere.png").exists());
+
+    let auto = imp4c_without_adapter(&args, dir.path());
+    assert!(auto.status.success(), "{}", stderr(&auto));
+    assert!(
+        stderr(&auto).contains("rendering on the CPU"),
+        "{}",
+        stderr(&auto)
+    );
+    assert!(dir.path().join("hypersphere.png").exists());
+}
+
+#[test]
+fn gpu_and_cpu_write_the_same_depth_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = example("hypersphere.imp4");
+    let render = |backend: &str| {
+        let depth = format!("{backend}.pfm");
+        let args = [
+            scene.as_str(),
+            "-o",
+            "out.png",
+            "--depth",
+            &depth,
+            "--width",
+            "24",
+            "--height",
+            "18",
+            "--backend",
+            backend,
+        ];
+        let output = imp4c(&args, dir.path());
+        (output, dir.path().join(depth))
+    };
+    let (cpu, cpu_depth) = render("cpu");
+    assert!(cpu.status.success());
+    let (gpu, gpu_depth) = render("gpu");
+    if !gpu.status.success() && common::gpu_or_skip().is_none() {
+        return;
+    }
+    assert!(gpu.status.success(), "{}", stderr(&gpu));
+    let read = |path: PathBuf| read_pfm(&std::fs::read(path).unwrap()).unwrap().2;
+    for (g, c) in read(gpu_depth).into_iter().zip(read(cpu_depth)) {
+        assert!(g == c || ((g - c) / c).abs() < 1e-3, "{g} vs {c}");
+    }
 }
 
 #[test]

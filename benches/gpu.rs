@@ -1,0 +1,92 @@
+//! Frame times of every example at 512 x 512 on the GPU backend beside the
+//! CPU reference renderer (rayon over every core), in one run, with the
+//! GPU's pipeline creation and first frame (which uploads the trees)
+//! reported apart from a steady frame (uniforms only). Run with
+//! `cargo bench --bench gpu`; the table goes into docs/performance.md.
+
+use std::time::{Duration, Instant};
+
+use imp4::check::check_file;
+use imp4::render::gpu::{Gpu, GpuRenderer};
+use imp4::render::image::srgb8;
+use imp4::render::{Overrides, Renderer};
+
+/// Steady GPU frames and CPU frames timed per scene; the best is reported.
+const FRAMES: usize = 3;
+
+fn best_of(frames: usize, mut frame: impl FnMut()) -> Duration {
+    (0..frames)
+        .map(|_| {
+            let start = Instant::now();
+            frame();
+            start.elapsed()
+        })
+        .min()
+        .expect("at least one frame")
+}
+
+fn main() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
+    let mut paths: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "imp4"))
+        .collect();
+    paths.sort();
+    let mut gpu = match Gpu::new() {
+        Ok(gpu) => gpu,
+        Err(error) => {
+            eprintln!("no GPU benchmark: {error}");
+            return;
+        }
+    };
+    println!(
+        "adapter: {}; CPU renderer on {} threads",
+        gpu.adapter(),
+        rayon::current_num_threads()
+    );
+    println!("| scene | depth | tree build | CPU frame | GPU pipeline | GPU first frame | GPU frame | CPU / GPU | pixels within 2/255 |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for path in paths {
+        let scene = check_file(&path).unwrap().scene.unwrap();
+        let overrides = Overrides {
+            width: Some(512),
+            height: Some(512),
+            ..Overrides::default()
+        };
+        let start = Instant::now();
+        let renderer = Renderer::new(&scene, scene.default_params(), overrides).unwrap();
+        let build = start.elapsed();
+        let mut cpu_picture = None;
+        let cpu = best_of(FRAMES, || cpu_picture = Some(renderer.render_cpu(&|| ()).0));
+
+        let mut backend = GpuRenderer::new(gpu, &scene).unwrap();
+        let pipeline = backend.times().pipeline;
+        let start = Instant::now();
+        let mut gpu_picture = backend.render(&renderer, &|| ()).unwrap();
+        let first = start.elapsed();
+        let steady = best_of(FRAMES, || {
+            gpu_picture = backend.render(&renderer, &|| ()).unwrap()
+        });
+
+        let (a, b) = (srgb8(&gpu_picture), srgb8(&cpu_picture.unwrap()));
+        let close = a
+            .chunks_exact(3)
+            .zip(b.chunks_exact(3))
+            .filter(|(p, q)| p.iter().zip(*q).all(|(x, y)| x.abs_diff(*y) <= 2))
+            .count();
+        println!(
+            "| {} | {} | {:.2} s | {:.3} s | {:.3} s | {:.3} s | {:.3} s | {:.2}x | {:.2}% |",
+            path.file_stem().unwrap().to_string_lossy(),
+            renderer.prepared().settings.tree_depth,
+            build.as_secs_f64(),
+            cpu.as_secs_f64(),
+            pipeline.as_secs_f64(),
+            first.as_secs_f64(),
+            steady.as_secs_f64(),
+            cpu.as_secs_f64() / steady.as_secs_f64(),
+            100.0 * close as f64 / (a.len() / 3) as f64,
+        );
+        gpu = backend.into_gpu();
+    }
+}

@@ -346,7 +346,7 @@ impl GpuRenderer {
         let mut surfaces = Vec::new();
         let layout = StructBytes::new(&self.module, "Surface");
         for surface in renderer.surfaces() {
-            let root = (cells.len() / 2) as u32;
+            let root = (cells.len() / 3) as u32;
             append_cells(&surface.tree, root, &mut cells);
             let mut bytes = layout.clone();
             let columns = surface.rotate.to_cols_array_2d();
@@ -570,22 +570,23 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     })
 }
 
-/// Appends `tree`'s cells as (first child, child mask) pairs, its root at
-/// index `root` of the whole cell array.
+/// Appends `tree`'s cells as (first child, child mask, parent) triples,
+/// its root at index `root` of the whole cell array (its own parent).
 fn append_cells(tree: &Tree16, root: u32, out: &mut Vec<u32>) {
-    for cell in &tree.cells {
-        let first_child = if cell.child_count == 0 {
-            0
-        } else {
-            root + cell.first_child
-        };
+    let start = out.len();
+    out.resize(start + 3 * tree.cells.len(), 0);
+    out[start + 2] = root;
+    for (index, cell) in tree.cells.iter().enumerate() {
         let centre = cell.centre();
+        let children = cell.first_child as usize..(cell.first_child + cell.child_count) as usize;
         let mut mask = 0u32;
-        for child in &tree.cells[cell.first_child as usize..][..cell.child_count as usize] {
-            let upper = (0..4).filter(|&a| child.lo[a] >= centre[a]);
+        for child in children.clone() {
+            let upper = (0..4).filter(|&a| tree.cells[child].lo[a] >= centre[a]);
             mask |= 1 << upper.fold(0, |c, a| c | (1 << a));
+            out[start + 3 * child + 2] = root + index as u32;
         }
-        out.extend([first_child, mask]);
+        out[start + 3 * index] = root + cell.first_child;
+        out[start + 3 * index + 1] = mask;
     }
 }
 

@@ -64,10 +64,11 @@ struct Light {
 @group(0) @binding(2) var<uniform> params: array<vec4<f32>, PARAM_SLOTS>;
 @group(0) @binding(3) var<storage, read> surfaces: array<Surface, SURFACE_COUNT>;
 @group(0) @binding(4) var<storage, read> lights: array<Light>;
-// Every surface's 16-tree, level after level: (index of the first kept
-// child, mask of the kept children: bit c is child c, whose bit a says
-// "upper half along axis a"). Kept children are contiguous, in order of c.
-@group(0) @binding(5) var<storage, read> cells: array<vec2<u32>>;
+// Every surface's 16-tree, level after level, three words a cell: the
+// index of its first kept child, the mask of its kept children (bit c is
+// child c, whose bit a says "upper half along axis a"; kept children are
+// contiguous, in order of c) and the index of its parent.
+@group(0) @binding(5) var<storage, read> cells: array<u32>;
 // Per pixel of the tile: the linear colour and the depth (-1 for a miss).
 @group(0) @binding(6) var<storage, read_write> pixels: array<vec4<f32>>;
 
@@ -95,17 +96,28 @@ fn camera_ray(i: u32, j: u32) -> Ray {
     return Ray(frame.origin, normalize(-frame.back + s * frame.right + t * frame.up));
 }
 
-// The t-range where the ray is inside the box, clipped to t >= 0; empty
-// when x > y. A zero direction component constrains nothing unless the
-// origin is outside that slab.
-fn ray_box(ray: Ray, lo: vec4<f32>, hi: vec4<f32>) -> vec2<f32> {
+// A ray prepared for slab tests: its reciprocal direction, and which
+// components are zero (those slabs constrain nothing unless the origin is
+// outside them).
+struct Slabs {
+    origin: vec4<f32>,
+    inverse: vec4<f32>,
+    parallel: vec4<bool>,
+}
+
+fn slabs(ray: Ray) -> Slabs {
     let parallel = ray.dir == vec4<f32>(0.0);
-    let safe = select(ray.dir, vec4<f32>(1.0), parallel);
-    let a = (lo - ray.origin) / safe;
-    let b = (hi - ray.origin) / safe;
-    let near = select(min(a, b), vec4<f32>(-FAR), parallel);
-    let far = select(max(a, b), vec4<f32>(FAR), parallel);
-    if any(parallel & ((ray.origin < lo) | (ray.origin > hi))) {
+    return Slabs(ray.origin, 1.0 / select(ray.dir, vec4<f32>(1.0), parallel), parallel);
+}
+
+// The t-range where the ray is inside the box, clipped to t >= 0; empty
+// when x > y.
+fn ray_box(ray: Slabs, lo: vec4<f32>, hi: vec4<f32>) -> vec2<f32> {
+    let a = (lo - ray.origin) * ray.inverse;
+    let b = (hi - ray.origin) * ray.inverse;
+    let near = select(min(a, b), vec4<f32>(-FAR), ray.parallel);
+    let far = select(max(a, b), vec4<f32>(FAR), ray.parallel);
+    if any(ray.parallel & ((ray.origin < lo) | (ray.origin > hi))) {
         return vec2<f32>(1.0, 0.0);
     }
     let t0 = max(max(max(near.x, near.y), max(near.z, near.w)), 0.0);
@@ -193,13 +205,58 @@ fn scan_leaf(scan: ptr<function, Scan>, t0: f32, t1: f32) {
     }
 }
 
+// Cell `index` of `cells`: (index of its first kept child, mask of its
+// kept children, index of its parent).
+fn first_child(index: u32) -> u32 {
+    return cells[3u * index];
+}
+
+fn child_mask(index: u32) -> u32 {
+    return cells[3u * index + 1u];
+}
+
+fn parent(index: u32) -> u32 {
+    return cells[3u * index + 2u];
+}
+
+// The child mask reordered so that bit i is child i ^ dir_mask: the
+// crossing order. Each set bit of dir_mask swaps blocks of that size.
+fn crossing_order(mask: u32, dir_mask: u32) -> u32 {
+    var m = mask;
+    m = select(m, ((m & 0x5555u) << 1u) | ((m >> 1u) & 0x5555u), (dir_mask & 1u) != 0u);
+    m = select(m, ((m & 0x3333u) << 2u) | ((m >> 2u) & 0x3333u), (dir_mask & 2u) != 0u);
+    m = select(m, ((m & 0x0f0fu) << 4u) | ((m >> 4u) & 0x0f0fu), (dir_mask & 4u) != 0u);
+    m = select(m, ((m & 0x00ffu) << 8u) | ((m >> 8u) & 0x00ffu), (dir_mask & 8u) != 0u);
+    return m;
+}
+
+// The traversal's stack: the crossing-order position (4 bits) of the child
+// entered at each level, levels 0-7 in x and 8-15 in y.
+fn entered_at(entered: vec2<u32>, level: u32) -> u32 {
+    return (select(entered.x, entered.y, level >= 8u) >> (4u * (level % 8u))) & 15u;
+}
+
+fn with_entered(entered: vec2<u32>, level: u32, position: u32) -> vec2<u32> {
+    let shift = 4u * (level % 8u);
+    let word = select(entered.x, entered.y, level >= 8u);
+    let updated = (word & ~(15u << shift)) | (position << shift);
+    return select(vec2<u32>(updated, entered.y), vec2<u32>(entered.x, updated), level >= 8u);
+}
+
 // The first root of surface `index` along `ray` (its own coordinates)
-// before `limit`, or NO_ROOT. The tree is walked front to back with one
-// cursor per level: children are tried in the order c = i ^ dir_mask, which
-// for halved cells is the order the ray crosses them.
+// before `limit`, or NO_ROOT.
+//
+// The tree is walked front to back: a cell's children are tried in the
+// order c = i ^ dir_mask, i = 0, 1, ..., which for halved cells is the
+// order the ray crosses them, so the first sign change found is the first
+// along the ray (src/render/cpu.rs walks the same order). The walk keeps
+// no arrays, which a SIMD driver such as lavapipe would gather from: the
+// current cell's integer coordinates give its box, the cells store their
+// parents, and the stack is 4 bits a level.
 fn first_root(index: u32, ray: Ray, limit: f32) -> f32 {
     let surface = surfaces[index];
-    let span = ray_box(ray, surface.domain_lo, surface.domain_hi);
+    let slabs = slabs(ray);
+    let span = ray_box(slabs, surface.domain_lo, surface.domain_hi);
     if span.x > span.y || span.x >= limit {
         return NO_ROOT;
     }
@@ -214,36 +271,33 @@ fn first_root(index: u32, ray: Ray, limit: f32) -> f32 {
     }
     let dir_mask = select(0u, 1u, ray.dir.x < 0.0) | select(0u, 2u, ray.dir.y < 0.0)
         | select(0u, 4u, ray.dir.z < 0.0) | select(0u, 8u, ray.dir.w < 0.0);
-    var cell_at: array<u32, MAX_TREE_DEPTH>;
-    var cursor_at: array<u32, MAX_TREE_DEPTH>;
-    var lo_at: array<vec4<f32>, MAX_TREE_DEPTH>;
-    var hi_at: array<vec4<f32>, MAX_TREE_DEPTH>;
+    let extent = surface.domain_hi - surface.domain_lo;
     var level = 0u;
-    cell_at[0] = surface.root_cell;
-    cursor_at[0] = 0u;
-    lo_at[0] = surface.domain_lo;
-    hi_at[0] = surface.domain_hi;
+    var cell = surface.root_cell;
+    var coords = vec4<u32>(0u);
+    var entered = vec2<u32>(0u);
+    var next = 0u;
     loop {
-        if cursor_at[level] == 16u {
+        let mask = child_mask(cell);
+        let remaining = crossing_order(mask, dir_mask) & (0xffffu << next);
+        if remaining == 0u {
             if level == 0u {
                 break;
             }
             level -= 1u;
+            cell = parent(cell);
+            coords = coords >> vec4<u32>(1u);
+            next = entered_at(entered, level) + 1u;
             continue;
         }
-        let c = cursor_at[level] ^ dir_mask;
-        cursor_at[level] += 1u;
-        let cell = cells[cell_at[level]];
-        if (cell.y & (1u << c)) == 0u {
-            continue;
-        }
-        let lo = lo_at[level];
-        let hi = hi_at[level];
-        let mid = 0.5 * (lo + hi);
-        let upper = (vec4<u32>(c) & vec4<u32>(1u, 2u, 4u, 8u)) != vec4<u32>(0u);
-        let child_lo = select(lo, mid, upper);
-        let child_hi = select(mid, hi, upper);
-        let range = ray_box(ray, child_lo, child_hi);
+        let position = countTrailingZeros(remaining);
+        next = position + 1u;
+        let c = position ^ dir_mask;
+        let child_coords = 2u * coords + ((vec4<u32>(c) >> vec4<u32>(0u, 1u, 2u, 3u)) & vec4<u32>(1u));
+        let side = extent * exp2(-f32(level + 1u));
+        let lo = surface.domain_lo + vec4<f32>(child_coords) * side;
+        let hi = surface.domain_lo + vec4<f32>(child_coords + vec4<u32>(1u)) * side;
+        let range = ray_box(slabs, lo, hi);
         if range.x > range.y {
             continue;
         }
@@ -256,11 +310,11 @@ fn first_root(index: u32, ray: Ray, limit: f32) -> f32 {
                 return scan.root;
             }
         } else {
+            entered = with_entered(entered, level, position);
             level += 1u;
-            cell_at[level] = cell.x + countOneBits(cell.y & ((1u << c) - 1u));
-            cursor_at[level] = 0u;
-            lo_at[level] = child_lo;
-            hi_at[level] = child_hi;
+            cell = first_child(cell) + countOneBits(mask & ((1u << c) - 1u));
+            coords = child_coords;
+            next = 0u;
         }
     }
     return NO_ROOT;

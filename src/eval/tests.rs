@@ -199,17 +199,15 @@ proptest! {
         for (&id, &v) in nodes.iter().zip(&values) {
             prop_assert!(same(v, c.eval_point(id, point, &params)), "{id:?}");
         }
-        // Only nodes whose every input is clean are compared. Every node
-        // but the constants the context makes itself is in `nodes`.
-        let value: HashMap<NodeId, f64> = nodes.iter().copied().zip(values.iter().copied()).collect();
+        // Only nodes whose every input is clean are compared. The inputs
+        // include nodes the context made itself while simplifying (`-a / b`
+        // becomes `-(a / b)`), which are not in `nodes`.
         let mut clean: HashMap<NodeId, bool> = HashMap::new();
-        let mut order = nodes.clone();
-        order.sort();
-        for &id in &order {
-            let v = value[&id];
+        for id in c.reachable_from(&nodes) {
+            let v = c.eval_point(id, point, &params);
             let ok = v.is_finite()
                 && !(v == 0.0 && v.is_sign_negative())
-                && c.node(id).operands().all(|a| clean.get(&a).copied().unwrap_or(true));
+                && c.node(id).operands().all(|a| clean[&a]);
             clean.insert(id, ok);
         }
         let enclosures = IntervalEvaluator::new(tape).eval(bounds, &params).to_vec();

@@ -167,7 +167,8 @@ pub struct GpuRenderer {
     gpu: Gpu,
     module: naga::Module,
     layout: wgpu::BindGroupLayout,
-    pipeline: wgpu::ComputePipeline,
+    pipeline: wgpu::RenderPipeline,
+    target: wgpu::Texture,
     frame: wgpu::Buffer,
     tile: wgpu::Buffer,
     params: wgpu::Buffer,
@@ -202,12 +203,29 @@ impl GpuRenderer {
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
             });
-            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("imp4 ray cast"),
                 layout: Some(&pipeline_layout),
-                module: &shader,
-                entry_point: Some(ENTRY_POINT),
-                compilation_options: Default::default(),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("cover"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: Default::default(),
+                depth_stencil: None,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some("cast_fragment"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: wgpu::TextureFormat::Rgba32Float,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
                 cache: None,
             });
             (layout, pipeline)
@@ -260,6 +278,20 @@ impl GpuRenderer {
                 pipeline: start.elapsed(),
                 render: Duration::ZERO,
             },
+            target: gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("pixels"),
+                size: wgpu::Extent3d {
+                    width: TILE_SIDE,
+                    height: TILE_SIDE,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba32Float,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            }),
             module,
             layout,
             pipeline,
@@ -489,21 +521,49 @@ impl GpuRenderer {
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
         {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            let view = self.target.create_view(&Default::default());
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("imp4 ray cast"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
                 timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
             });
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, bind_group, &[]);
-            pass.dispatch_workgroups(
-                size.0.div_ceil(WORKGROUP_SIDE),
-                size.1.div_ceil(WORKGROUP_SIDE),
-                1,
-            );
+            pass.set_viewport(0.0, 0.0, size.0 as f32, size.1 as f32, 0.0, 1.0);
+            pass.set_scissor_rect(0, 0, size.0, size.1);
+            pass.draw(0..3, 0..1);
         }
-        encoder.copy_buffer_to_buffer(&self.output, 0, &self.readback, 0, bytes);
+        encoder.copy_texture_to_buffer(
+            self.target.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(TILE_SIDE * 16),
+                    rows_per_image: None,
+                },
+            },
+            wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            },
+        );
         self.gpu.queue.submit([encoder.finish()]);
 
+        let _ = bytes;
+        let bytes = u64::from(TILE_SIDE * size.1) * PIXEL_BYTES;
         let slice = self.readback.slice(..bytes);
         let (sender, receiver) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |result| {
@@ -523,7 +583,8 @@ impl GpuRenderer {
             let data = slice
                 .get_mapped_range()
                 .map_err(|e| GpuError::Runtime(e.to_string()))?;
-            data.chunks_exact(PIXEL_BYTES as usize)
+            data.chunks_exact((TILE_SIDE * 16) as usize)
+                .flat_map(|row| row[..(size.0 * 16) as usize].chunks_exact(16))
                 .map(|p| {
                     std::array::from_fn(|k| {
                         f32::from_le_bytes(p[4 * k..4 * k + 4].try_into().expect("4 bytes"))
@@ -555,7 +616,11 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
         .enumerate()
         .map(|(binding, ty)| wgpu::BindGroupLayoutEntry {
             binding: binding as u32,
-            visibility: wgpu::ShaderStages::COMPUTE,
+            visibility: if binding == 6 {
+                wgpu::ShaderStages::COMPUTE
+            } else {
+                wgpu::ShaderStages::FRAGMENT
+            },
             ty: wgpu::BindingType::Buffer {
                 ty,
                 has_dynamic_offset: false,

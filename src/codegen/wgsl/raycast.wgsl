@@ -417,3 +417,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     pixels[id.y * tile.size.x + id.x] = trace_pixel(tile.origin.x + id.x, tile.origin.y + id.y);
 }
+
+// Experiment: the same cast as a render pass over a full-tile triangle.
+@vertex
+fn cover(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
+    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+}
+
+@fragment
+fn cast_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    return trace_pixel(tile.origin.x + u32(position.x), tile.origin.y + u32(position.y));
+}

@@ -439,28 +439,15 @@ fn symbol(op: BinaryOp) -> &'static str {
     op.symbol().expect("an infix operator")
 }
 
-/// The WGSL function computing a unary op; `Neg` is written as a prefix.
+/// The WGSL function computing a unary op: the IR's name but for `ln`
+/// (WGSL's `log`) and `sign` (WGSL's `sign` leaves NaN undefined). `Neg` is
+/// written as a prefix.
 fn unary_function(op: UnaryOp) -> &'static str {
     match op {
         UnaryOp::Neg => unreachable!("negation is a prefix operator"),
-        UnaryOp::Abs => "abs",
-        UnaryOp::Sqrt => "sqrt",
-        UnaryOp::Cbrt => "cbrt",
-        UnaryOp::Exp => "exp",
         UnaryOp::Ln => "log",
-        UnaryOp::Sin => "sin",
-        UnaryOp::Cos => "cos",
-        UnaryOp::Tan => "tan",
-        UnaryOp::Asin => "asin",
-        UnaryOp::Acos => "acos",
-        UnaryOp::Atan => "atan",
-        UnaryOp::Sinh => "sinh",
-        UnaryOp::Cosh => "cosh",
-        UnaryOp::Tanh => "tanh",
-        UnaryOp::Asinh => "asinh",
-        UnaryOp::Acosh => "acosh",
-        UnaryOp::Atanh => "atanh",
         UnaryOp::Sign => "sign_of",
+        _ => op.name(),
     }
 }
 

@@ -1,7 +1,8 @@
 //! Rendering time of every example at 512 x 512, plain sampling
 //! (`tree_depth = 0`) beside the scene's own tree depth, with the F
 //! evaluations per pixel of each. Run with `cargo bench --bench render`;
-//! the table goes into docs/performance.md.
+//! the table goes into docs/performance.md. Names after `--` keep only the
+//! examples whose file name contains one of them.
 
 use std::time::Instant;
 
@@ -10,10 +11,19 @@ use imp4::render::{Overrides, Renderer};
 
 fn main() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
+    // Cargo passes `--bench` to a bench without the libtest harness.
+    let names: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
     let mut paths: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "imp4"))
+        .filter(|p| {
+            let stem = p.file_stem().unwrap().to_string_lossy();
+            names.is_empty() || names.iter().any(|n| stem.contains(n.as_str()))
+        })
         .collect();
     paths.sort();
     println!("| scene | depth | tree build | render, depth 0 | render, tree | speed-up | F evals/pixel, depth 0 | F evals/pixel, tree | same image |");

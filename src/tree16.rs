@@ -8,7 +8,9 @@
 //! an empty one — F undefined on the whole box — discards it).
 //! Out: a [`Tree16`] stored as flat arrays, ready for a GPU buffer:
 //! `cells` level after level (the root first), each cell with the index
-//! and count of its kept children, which are contiguous in the next level.
+//! of its first kept child and a 16-bit mask of which children are kept;
+//! the kept children are contiguous in the next level, in increasing child
+//! number, so child c is at `first_child + popcount(mask & ((1 << c) - 1))`.
 //!
 //! Invariants:
 //! - Every leaf (a cell at depth `depth`) is kept, and every cell that
@@ -17,12 +19,15 @@
 //!   sampling of the whole domain.
 //! - No level may exceed [`MAX_LEAVES`] cells: the build stops with
 //!   [`TreeError::TooManyLeaves`] before allocating it.
+//! - The depth is at most [`MAX_TREE_DEPTH`], the language's limit, so a
+//!   ray's traversal fits a fixed array of one cursor per level.
 
 use std::time::{Duration, Instant};
 
 use glam::DVec4;
 use rayon::prelude::*;
 
+use crate::check::MAX_TREE_DEPTH;
 use crate::ir::Domain;
 
 /// The most cells one level (so the leaves) may hold: 8,388,608, at most
@@ -32,16 +37,29 @@ use crate::ir::Domain;
 pub const MAX_LEAVES: usize = 1 << 23;
 
 /// One kept cell: its box and its kept children
-/// `cells[first_child .. first_child + child_count]`.
+/// `cells[first_child .. first_child + child_count()]`.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct Cell {
     pub lo: DVec4,
     pub hi: DVec4,
     pub first_child: u32,
-    pub child_count: u32,
+    /// Bit c is set iff child c ([`Cell::child`]) is kept.
+    pub child_mask: u16,
 }
 
 impl Cell {
+    pub fn child_count(&self) -> u32 {
+        self.child_mask.count_ones()
+    }
+
+    /// The index in `cells` of kept child `c`, or `None` if it was discarded.
+    pub fn kept_child(&self, c: usize) -> Option<usize> {
+        let bit = 1u16 << c;
+        (self.child_mask & bit != 0).then(|| {
+            self.first_child as usize + (self.child_mask & (bit - 1)).count_ones() as usize
+        })
+    }
+
     pub fn centre(&self) -> DVec4 {
         0.5 * (self.lo + self.hi)
     }
@@ -53,7 +71,7 @@ impl Cell {
 
     /// The `index`-th of the 16 children: bit a of `index` picks the upper
     /// half along axis a.
-    fn child(&self, index: usize) -> Cell {
+    pub fn child(&self, index: usize) -> Cell {
         let mid = self.centre();
         let mut lo = self.lo;
         let mut hi = mid;
@@ -67,7 +85,7 @@ impl Cell {
             lo,
             hi,
             first_child: 0,
-            child_count: 0,
+            child_mask: 0,
         }
     }
 }
@@ -116,18 +134,23 @@ impl std::error::Error for TreeError {}
 
 impl Tree16 {
     /// Builds the tree of `domain` to `depth` levels, in parallel; see the
-    /// module doc for the oracle.
+    /// module doc for the oracle. Panics if `depth > MAX_TREE_DEPTH` (the
+    /// checker and the command line reject such depths).
     pub fn build<M, O>(domain: &Domain, depth: u32, make_oracle: M) -> Result<Tree16, TreeError>
     where
         M: Fn() -> O + Sync + Send,
         O: FnMut(DVec4, DVec4) -> bool,
     {
+        assert!(
+            depth <= MAX_TREE_DEPTH,
+            "tree depth {depth} > {MAX_TREE_DEPTH}"
+        );
         let start = Instant::now();
         let root = Cell {
             lo: domain.lo,
             hi: domain.hi,
             first_child: 0,
-            child_count: 0,
+            child_mask: 0,
         };
         let mut cells = vec![root];
         let mut level_start = vec![0, 1];
@@ -164,7 +187,7 @@ impl Tree16 {
             cells.reserve(count);
             for (parent, mask) in parents.zip(masks) {
                 cells[parent].first_child = cells.len() as u32;
-                cells[parent].child_count = mask.count_ones();
+                cells[parent].child_mask = mask;
                 let box_ = cells[parent];
                 for index in (0..16).filter(|i| mask & (1 << i) != 0) {
                     cells.push(box_.child(index));
@@ -220,7 +243,30 @@ mod tests {
             .map(|c| (c.hi - c.lo).element_product())
             .sum();
         assert!((volume - 256.0).abs() < 1e-9);
-        assert_eq!(tree.cells[0].child_count, 16);
+        assert_eq!(tree.cells[0].child_count(), 16);
+    }
+
+    #[test]
+    fn kept_child_finds_each_kept_box() {
+        let domain = Domain {
+            lo: DVec4::splat(-2.0),
+            hi: DVec4::splat(2.0),
+        };
+        let tree = Tree16::build(&domain, 3, sphere_oracle).unwrap();
+        for (index, cell) in tree.cells.iter().enumerate() {
+            if tree.is_leaf(index) {
+                continue;
+            }
+            let mut found = 0;
+            for c in 0..16 {
+                if let Some(child) = cell.kept_child(c) {
+                    assert_eq!(tree.cells[child].lo, cell.child(c).lo);
+                    assert_eq!(tree.cells[child].hi, cell.child(c).hi);
+                    found += 1;
+                }
+            }
+            assert_eq!(found, cell.child_count());
+        }
     }
 
     #[test]

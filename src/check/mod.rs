@@ -25,6 +25,7 @@ use std::path::Path;
 
 pub use error::{Allowed, Arity, CameraDefect, CheckError};
 pub use eval::{is_builtin, PLANE_NAMES};
+pub use scene::MAX_TREE_DEPTH;
 pub use value::Type;
 
 use crate::diagnostics::{Problem, Sources};

@@ -4,14 +4,19 @@
 //! In: a [`Prepared`] scene and a factory of per-worker evaluators (one per
 //! surface, in the surfaces' order). Out: the [`Picture`] and the counts.
 //!
-//! A ray walks each surface's 16-tree front to back with an explicit stack,
-//! entering only the cells its line crosses (ray-box slab tests on the
-//! children of each entered cell), so its cost grows with the cells it
-//! crosses, not with the tree. Boxes rather than bounding hyperspheres: a
+//! A ray walks each surface's 16-tree depth first with one cursor per
+//! level, trying a cell's children in the order c = i XOR dir_mask
+//! (i = 0..16, bit a of dir_mask set iff dir[a] < 0), which meets the
+//! crossed ones front to back, and entering only those whose box its line
+//! crosses (ray-box slab tests), so its cost grows with the cells it
+//! crosses, not with the tree. The first cell entered at or beyond the
+//! current nearest hit ends the walk. Boxes rather than bounding hyperspheres: a
 //! 4-cube's bounding sphere has a radius of a whole side, so sphere ranges
 //! are about twice as long and overlap their siblings'; disjoint boxes
 //! give disjoint t-ranges in order, which is what lets the sampler stop at
 //! the first sign change.
+
+use std::ops::ControlFlow;
 
 use glam::DVec4;
 use rayon::prelude::*;
@@ -20,6 +25,7 @@ use super::{
     bisect, distance_to_boundary, highlight, ray_box, shade, sign_change, FieldEvaluator, Picture,
     Prepared, PreparedSurface, Ray, RenderStats,
 };
+use crate::check::MAX_TREE_DEPTH;
 use crate::ir::Color;
 
 /// Renders the picture. `progress` is called once per finished row.
@@ -39,7 +45,6 @@ where
             || Worker {
                 prepared,
                 evaluators: make_evaluators(),
-                stack: Vec::new(),
                 evaluations: 0,
             },
             |worker, j| {
@@ -81,11 +86,10 @@ struct Hit {
     local: DVec4,
 }
 
-/// One rayon worker's state: its evaluators and traversal stack.
+/// One rayon worker's state: its evaluators and counts.
 struct Worker<'a, E> {
     prepared: &'a Prepared,
     evaluators: Vec<E>,
-    stack: Vec<(u32, f64, f64)>,
     evaluations: u64,
 }
 
@@ -156,65 +160,139 @@ impl<E: FieldEvaluator> Worker<'_, E> {
         if enter >= limit {
             return None;
         }
-        let settings = &self.prepared.settings;
-        let samples = settings.samples as usize;
-        let step = (exit - enter) / samples as f64;
-        let sample_t = |k: usize| enter + k as f64 * step;
+        let bisection = self.prepared.settings.bisection;
+        let mut sampler = Sampler::new(enter, exit, self.prepared.settings.samples as usize);
         let evaluator = &mut self.evaluators[index];
         let evaluations = &mut self.evaluations;
         let mut f = |t: f64| {
             *evaluations += 1;
             evaluator.value(ray.at(t))
         };
-        // The first interval not yet evaluated, and F at the last sample.
-        let mut next = 0usize;
-        let mut last: Option<(usize, f64)> = None;
         let tree = &surface.tree;
-        self.stack.clear();
-        self.stack.push((0, enter, exit));
-        while let Some((cell, t0, t1)) = self.stack.pop() {
-            if t0 >= limit {
-                break;
-            }
-            let cell = cell as usize;
-            if tree.is_leaf(cell) {
-                // The intervals that overlap [t0, t1], one more on each side
-                // against rounding: evaluating extra intervals in order never
-                // changes which sign change comes first.
-                let first = (((t0 - enter) / step).floor() as isize - 1).max(0) as usize;
-                let end = ((((t1 - enter) / step).floor() as isize) + 2).min(samples as isize);
-                for k in first.max(next)..end.max(0) as usize {
-                    let t_a = sample_t(k);
-                    if t_a >= limit {
-                        return None;
-                    }
-                    let f_a = match last {
-                        Some((at, value)) if at == k => value,
-                        _ => f(t_a),
-                    };
-                    let t_b = sample_t(k + 1);
-                    let f_b = f(t_b);
-                    last = Some((k + 1, f_b));
-                    if sign_change(f_a, f_b) {
-                        let root = bisect(&mut f, t_a, t_b, f_a, settings.bisection);
-                        return (root < limit).then_some(root);
-                    }
-                    next = k + 1;
+        let depth = tree.depth as usize;
+        if depth == 0 {
+            return sampler
+                .leaf(&mut f, enter, exit, limit, bisection)
+                .break_value()?;
+        }
+        // Child c of a cell is tried as the i-th, c = i ^ dir_mask: along
+        // every axis where two crossed children differ, the ray meets the
+        // half with bit (c ^ dir_mask) = 0 first, so the crossed children
+        // come front to back without sorting.
+        let dir_mask = (0..4)
+            .filter(|&axis| ray.dir[axis] < 0.0)
+            .fold(0, |mask, axis| mask | 1 << axis);
+        // cursors[level]: the cell at that depth whose children are being
+        // tried, and the position i of the next one.
+        let mut cursors = [Cursor::default(); MAX_TREE_DEPTH as usize];
+        let mut level = 0;
+        loop {
+            let cursor = &mut cursors[level];
+            if cursor.next == 16 {
+                if level == 0 {
+                    return None;
                 }
+                level -= 1;
                 continue;
             }
-            let parent = tree.cells[cell];
-            let first_child = parent.first_child as usize;
-            let base = self.stack.len();
-            for child in first_child..first_child + parent.child_count as usize {
-                let cell = &tree.cells[child];
-                if let Some((a, b)) = ray_box(ray, cell.lo, cell.hi) {
-                    self.stack.push((child as u32, a, b));
-                }
+            let c = usize::from(cursor.next) ^ dir_mask;
+            cursor.next += 1;
+            let Some(child) = tree.cells[cursor.cell as usize].kept_child(c) else {
+                continue;
+            };
+            let cell = &tree.cells[child];
+            let Some((t0, t1)) = ray_box(ray, cell.lo, cell.hi) else {
+                continue;
+            };
+            // Cells are entered front to back: nothing later can come first.
+            if t0 >= limit {
+                return None;
             }
-            // Nearest last, so that it is popped first.
-            self.stack[base..].sort_unstable_by(|a, b| b.1.total_cmp(&a.1));
+            if level + 1 == depth {
+                if let ControlFlow::Break(root) = sampler.leaf(&mut f, t0, t1, limit, bisection) {
+                    return root;
+                }
+            } else {
+                level += 1;
+                cursors[level] = Cursor {
+                    cell: child as u32,
+                    next: 0,
+                };
+            }
         }
-        None
+    }
+}
+
+/// One level of a ray's walk down a 16-tree: a cell and the crossing-order
+/// position of its next child to try.
+#[derive(Copy, Clone, Default)]
+struct Cursor {
+    cell: u32,
+    next: u8,
+}
+
+/// The sample intervals of one ray's span (see [`crate::render`]) and how
+/// far they have been evaluated.
+struct Sampler {
+    enter: f64,
+    step: f64,
+    samples: usize,
+    /// The first interval not yet evaluated.
+    next: usize,
+    /// The last sample evaluated, by index, and F there.
+    last: Option<(usize, f64)>,
+}
+
+impl Sampler {
+    fn new(enter: f64, exit: f64, samples: usize) -> Sampler {
+        Sampler {
+            enter,
+            step: (exit - enter) / samples as f64,
+            samples,
+            next: 0,
+            last: None,
+        }
+    }
+
+    fn sample_t(&self, k: usize) -> f64 {
+        self.enter + k as f64 * self.step
+    }
+
+    /// Evaluates, in order, the intervals not yet evaluated that overlap a
+    /// leaf's t-range [t0, t1]. Breaks with the root of the first sign
+    /// change, or with `None` once the samples reach `limit`.
+    fn leaf(
+        &mut self,
+        f: &mut impl FnMut(f64) -> f64,
+        t0: f64,
+        t1: f64,
+        limit: f64,
+        bisection: u32,
+    ) -> ControlFlow<Option<f64>> {
+        // The intervals that overlap [t0, t1], one more on each side
+        // against rounding: evaluating extra intervals in order never
+        // changes which sign change comes first.
+        let first = (((t0 - self.enter) / self.step).floor() as isize - 1).max(0) as usize;
+        let end =
+            ((((t1 - self.enter) / self.step).floor() as isize) + 2).min(self.samples as isize);
+        for k in first.max(self.next)..end.max(0) as usize {
+            let t_a = self.sample_t(k);
+            if t_a >= limit {
+                return ControlFlow::Break(None);
+            }
+            let f_a = match self.last {
+                Some((at, value)) if at == k => value,
+                _ => f(t_a),
+            };
+            let t_b = self.sample_t(k + 1);
+            let f_b = f(t_b);
+            self.last = Some((k + 1, f_b));
+            if sign_change(f_a, f_b) {
+                let root = bisect(&mut *f, t_a, t_b, f_a, bisection);
+                return ControlFlow::Break((root < limit).then_some(root));
+            }
+            self.next = k + 1;
+        }
+        ControlFlow::Continue(())
     }
 }

@@ -23,7 +23,7 @@ use rayon::prelude::*;
 
 use super::{
     bisect, distance_to_boundary, highlight, ray_box, shade, sign_change, FieldEvaluator, Picture,
-    Prepared, PreparedSurface, Ray, RenderStats,
+    Prepared, PreparedSurface, Ray, RenderStats, ROOT_TOLERANCE,
 };
 use crate::check::MAX_TREE_DEPTH;
 use crate::ir::Color;
@@ -160,8 +160,7 @@ impl<E: FieldEvaluator> Worker<'_, E> {
         if enter >= limit {
             return None;
         }
-        let bisection = self.prepared.settings.bisection;
-        let mut sampler = Sampler::new(enter, exit, self.prepared.settings.samples as usize);
+        let mut sampler = Sampler::new(self.prepared, enter, exit);
         let evaluator = &mut self.evaluators[index];
         let evaluations = &mut self.evaluations;
         let mut f = |t: f64| {
@@ -171,9 +170,7 @@ impl<E: FieldEvaluator> Worker<'_, E> {
         let tree = &surface.tree;
         let depth = tree.depth as usize;
         if depth == 0 {
-            return sampler
-                .leaf(&mut f, enter, exit, limit, bisection)
-                .break_value()?;
+            return sampler.leaf(&mut f, enter, exit, limit).break_value()?;
         }
         // Child c of a cell is tried as the i-th, c = i ^ dir_mask: along
         // every axis where two crossed children differ, the ray meets the
@@ -209,7 +206,7 @@ impl<E: FieldEvaluator> Worker<'_, E> {
                 return None;
             }
             if level + 1 == depth {
-                if let ControlFlow::Break(root) = sampler.leaf(&mut f, t0, t1, limit, bisection) {
+                if let ControlFlow::Break(root) = sampler.leaf(&mut f, t0, t1, limit) {
                     return root;
                 }
             } else {
@@ -233,7 +230,8 @@ struct Cursor {
 
 /// The sample intervals of one ray's span (see [`crate::render`]) and how
 /// far they have been evaluated.
-struct Sampler {
+struct Sampler<'a> {
+    prepared: &'a Prepared,
     enter: f64,
     step: f64,
     samples: usize,
@@ -243,9 +241,11 @@ struct Sampler {
     last: Option<(usize, f64)>,
 }
 
-impl Sampler {
-    fn new(enter: f64, exit: f64, samples: usize) -> Sampler {
+impl<'a> Sampler<'a> {
+    fn new(prepared: &'a Prepared, enter: f64, exit: f64) -> Sampler<'a> {
+        let samples = prepared.settings.samples as usize;
         Sampler {
+            prepared,
             enter,
             step: (exit - enter) / samples as f64,
             samples,
@@ -267,7 +267,6 @@ impl Sampler {
         t0: f64,
         t1: f64,
         limit: f64,
-        bisection: u32,
     ) -> ControlFlow<Option<f64>> {
         // The intervals that overlap [t0, t1], one more on each side
         // against rounding: evaluating extra intervals in order never
@@ -288,7 +287,9 @@ impl Sampler {
             let f_b = f(t_b);
             self.last = Some((k + 1, f_b));
             if sign_change(f_a, f_b) {
-                let root = bisect(&mut *f, t_a, t_b, f_a, bisection);
+                let tolerance = ROOT_TOLERANCE * self.prepared.view.pixel_footprint(t_a);
+                let bisection = self.prepared.settings.bisection;
+                let root = bisect(&mut *f, t_a, t_b, f_a, bisection, tolerance);
                 return ControlFlow::Break((root < limit).then_some(root));
             }
             self.next = k + 1;

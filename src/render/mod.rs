@@ -13,8 +13,14 @@
 //!   16-tree only decides which intervals are evaluated: those that overlap
 //!   a kept leaf's t-range. So every tree depth finds the same first sign
 //!   change as plain sampling (`tree_depth = 0`), and the same root.
-//! - A sign change brackets a root; `bisection` halvings refine it and the
-//!   bracket's midpoint is the hit. The nearest hit over all surfaces wins.
+//! - A sign change between t_a and t_b brackets a root; at most `bisection`
+//!   halvings refine it and the bracket's midpoint is the hit ([`bisect`]).
+//!   Before each halving, the bracket stops being refined once its length
+//!   `hi - lo` is at most `ROOT_TOLERANCE * view.pixel_footprint(t_a)`
+//!   ([`ROOT_TOLERANCE`], [`View::pixel_footprint`]), and a halving that
+//!   lands on F = 0 exactly returns that point. The rule reads only the
+//!   bracket, the view and the settings, so the tree depth cannot change it.
+//!   The nearest hit over all surfaces wins.
 //! - Shading is Phong in R^4 ([`shade`]); the silhouette and boundary
 //!   highlights are blended on top ([`highlight`]).
 
@@ -39,6 +45,14 @@ pub const SILHOUETTE_COS: f64 = 0.25;
 /// than this to the domain's boundary take the boundary colour, fading out
 /// linearly across the band.
 pub const BOUNDARY_PIXELS: f64 = 1.5;
+
+/// The bracket length, in pixels at the bracket's distance, below which
+/// bisection stops: the hit is then within 1/2048 of a pixel of the root
+/// along the ray, far below what a colour or a depth map can show, and a
+/// perspective depth is within `a / (1024 H)` relative (`a = tan(fov/2)`,
+/// H the image height): 1e-5 for 40 degrees at 36 rows. Each halving
+/// finer costs one evaluation per hit.
+pub const ROOT_TOLERANCE: f64 = 1.0 / 1024.0;
 
 /// Evaluates one surface's F and its gradient in the surface's own
 /// coordinates. Each rayon worker owns one per surface (its scratch).
@@ -200,17 +214,23 @@ pub fn sign_change(a: f64, b: f64) -> bool {
     (a <= 0.0 && b > 0.0) || (a > 0.0 && b <= 0.0)
 }
 
-/// Refines a bracket `[lo, hi]` with F(lo) = `f_lo` by `steps` halvings,
-/// keeping the half whose ends differ in sign; returns the midpoint.
+/// Refines a bracket `[lo, hi]` with F(lo) = `f_lo` by at most `steps`
+/// halvings, keeping the half whose ends differ in sign, and stopping once
+/// `hi - lo <= tolerance` (checked before each halving); returns the
+/// midpoint, or a halving point where F is exactly 0.
 pub fn bisect(
     mut f: impl FnMut(f64) -> f64,
     mut lo: f64,
     mut hi: f64,
     f_lo: f64,
     steps: u32,
+    tolerance: f64,
 ) -> f64 {
     let lo_inside = f_lo <= 0.0;
     for _ in 0..steps {
+        if hi - lo <= tolerance {
+            break;
+        }
         let mid = 0.5 * (lo + hi);
         let value = f(mid);
         if value == 0.0 {
@@ -289,8 +309,22 @@ mod tests {
 
     #[test]
     fn bisection_halves_toward_the_root() {
-        let root = bisect(|t| t - 0.3, 0.0, 1.0, -0.3, 40);
+        let root = bisect(|t| t - 0.3, 0.0, 1.0, -0.3, 40, 0.0);
         assert!((root - 0.3).abs() < 1e-11);
+        let mut evaluations = 0;
+        let coarse = bisect(
+            |t| {
+                evaluations += 1;
+                t - 0.3
+            },
+            0.0,
+            1.0,
+            -0.3,
+            40,
+            1.0 / 64.0,
+        );
+        assert_eq!(evaluations, 6);
+        assert!((coarse - 0.3).abs() <= 1.0 / 128.0);
         assert!(!sign_change(f64::NAN, 1.0) && sign_change(-1.0, 0.5));
     }
 }

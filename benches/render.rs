@@ -1,15 +1,13 @@
 //! Rendering time of every example at 512 x 512, plain sampling
 //! (`tree_depth = 0`) beside the scene's own tree depth, with the F
-//! evaluations per pixel of each; the tree is walked with the cells' boxes
-//! (the renderer's method) and, in a second table, with their bounding
-//! hyperspheres. Run with `cargo bench --bench render`;
+//! evaluations per pixel of each. Run with `cargo bench --bench render`;
 //! the table goes into docs/performance.md. Names after `--` keep only the
 //! examples whose file name contains one of them.
 
 use std::time::Instant;
 
 use imp4::check::check_file;
-use imp4::render::{CellBounds, Overrides, Renderer};
+use imp4::render::{Overrides, Renderer};
 
 fn main() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
@@ -28,12 +26,12 @@ fn main() {
         })
         .collect();
     paths.sort();
-    let mut rows = Vec::new();
-    let mut sphere_rows = Vec::new();
+    println!("| scene | depth | tree build | render, depth 0 | render, tree | speed-up | F evals/pixel, depth 0 | F evals/pixel, tree | same image |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for path in paths {
         let scene = check_file(&path).unwrap().scene.unwrap();
         let depth = scene.render.tree_depth;
-        let run = |tree_depth, bounds| {
+        let run = |tree_depth| {
             let overrides = Overrides {
                 width: Some(512),
                 height: Some(512),
@@ -44,24 +42,15 @@ fn main() {
             let renderer = Renderer::new(&scene, scene.default_params(), overrides).unwrap();
             let built = start.elapsed();
             let start = Instant::now();
-            let (picture, stats) = renderer.render_cpu_bounded(bounds, &|| ());
+            let (picture, stats) = renderer.render_cpu(&|| ());
             (built, start.elapsed(), picture, stats)
         };
-        let (_, plain_time, plain, plain_stats) = run(0, CellBounds::Boxes);
-        let (build, tree_time, tree, tree_stats) = run(depth, CellBounds::Boxes);
-        let (_, sphere_time, sphere, sphere_stats) = run(depth, CellBounds::Spheres);
+        let (_, plain_time, plain, plain_stats) = run(0);
+        let (build, tree_time, tree, tree_stats) = run(depth);
         let pixels = f64::from(512 * 512);
-        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
-        sphere_rows.push(format!(
-            "| {name} | {depth} | {:.2} s | {:.2} s | {:.1} | {:.1} | {} |",
-            tree_time.as_secs_f64(),
-            sphere_time.as_secs_f64(),
-            tree_stats.evaluations as f64 / pixels,
-            sphere_stats.evaluations as f64 / pixels,
-            if sphere == tree { "yes" } else { "no" },
-        ));
-        rows.push(format!(
-            "| {name} | {depth} | {:.2} s | {:.2} s | {:.2} s | {:.1}x | {:.1} | {:.1} | {} |",
+        println!(
+            "| {} | {depth} | {:.2} s | {:.2} s | {:.2} s | {:.1}x | {:.1} | {:.1} | {} |",
+            path.file_stem().unwrap().to_string_lossy(),
             build.as_secs_f64(),
             plain_time.as_secs_f64(),
             tree_time.as_secs_f64(),
@@ -69,13 +58,6 @@ fn main() {
             plain_stats.evaluations as f64 / pixels,
             tree_stats.evaluations as f64 / pixels,
             if plain == tree { "yes" } else { "no" },
-        ));
+        );
     }
-    println!("| scene | depth | tree build | render, depth 0 | render, tree | speed-up | F evals/pixel, depth 0 | F evals/pixel, tree | same image |");
-    println!("|---|---|---|---|---|---|---|---|---|");
-    rows.iter().for_each(|row| println!("{row}"));
-    println!();
-    println!("| scene | depth | render, boxes | render, spheres | F evals/pixel, boxes | F evals/pixel, spheres | same image |");
-    println!("|---|---|---|---|---|---|---|");
-    sphere_rows.iter().for_each(|row| println!("{row}"));
 }

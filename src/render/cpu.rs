@@ -22,8 +22,8 @@ use glam::DVec4;
 use rayon::prelude::*;
 
 use super::{
-    bisect, distance_to_boundary, highlight, ray_box, ray_sphere, shade, sign_change, CellBounds,
-    FieldEvaluator, Picture, Prepared, PreparedSurface, Ray, RenderStats, ROOT_TOLERANCE,
+    bisect, distance_to_boundary, highlight, ray_box, shade, sign_change, FieldEvaluator, Picture,
+    Prepared, PreparedSurface, Ray, RenderStats, ROOT_TOLERANCE,
 };
 use crate::check::MAX_TREE_DEPTH;
 use crate::ir::Color;
@@ -31,7 +31,6 @@ use crate::ir::Color;
 /// Renders the picture. `progress` is called once per finished row.
 pub fn render<E, M>(
     prepared: &Prepared,
-    bounds: CellBounds,
     make_evaluators: M,
     progress: &(dyn Fn() + Sync),
 ) -> (Picture, RenderStats)
@@ -45,7 +44,6 @@ where
         .map_init(
             || Worker {
                 prepared,
-                bounds,
                 evaluators: make_evaluators(),
                 evaluations: 0,
             },
@@ -91,7 +89,6 @@ struct Hit {
 /// One rayon worker's state: its evaluators and counts.
 struct Worker<'a, E> {
     prepared: &'a Prepared,
-    bounds: CellBounds,
     evaluators: Vec<E>,
     evaluations: u64,
 }
@@ -201,11 +198,7 @@ impl<E: FieldEvaluator> Worker<'_, E> {
                 continue;
             };
             let cell = &tree.cells[child];
-            let range = match self.bounds {
-                CellBounds::Boxes => ray_box(ray, cell.lo, cell.hi),
-                CellBounds::Spheres => ray_sphere(ray, cell.centre(), cell.radius()),
-            };
-            let Some((t0, t1)) = range else {
+            let Some((t0, t1)) = ray_box(ray, cell.lo, cell.hi) else {
                 continue;
             };
             // Cells are entered front to back: nothing later can come first.

@@ -184,19 +184,8 @@ impl Renderer {
 
     /// Renders on the CPU; `progress` is called once per finished row.
     pub fn render_cpu(&self, progress: &(dyn Fn() + Sync)) -> (Picture, RenderStats) {
-        self.render_cpu_bounded(CellBounds::Boxes, progress)
-    }
-
-    /// [`Renderer::render_cpu`] with a choice of cell bounds, for the bench
-    /// that compares them.
-    pub fn render_cpu_bounded(
-        &self,
-        bounds: CellBounds,
-        progress: &(dyn Fn() + Sync),
-    ) -> (Picture, RenderStats) {
         cpu::render(
             &self.prepared,
-            bounds,
             || {
                 self.fields
                     .iter()
@@ -218,30 +207,6 @@ pub fn ray_box(ray: &Ray, lo: DVec4, hi: DVec4) -> Option<(f64, f64)> {
     let near = a.min(b).max_element().max(0.0);
     let far = a.max(b).min_element();
     (near <= far).then_some((near, far))
-}
-
-/// What gives a 16-tree cell's t-range along a ray.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
-pub enum CellBounds {
-    /// The cell's box ([`ray_box`]).
-    Boxes,
-    /// The cell's bounding hypersphere, centre and half the diagonal, as
-    /// the thesis does ([`ray_sphere`]).
-    Spheres,
-}
-
-/// The t-range where the unit-direction `ray` is inside the hypersphere,
-/// clipped to t >= 0 (METHOD.md section 4, with d.d = 1).
-pub fn ray_sphere(ray: &Ray, centre: DVec4, radius: f64) -> Option<(f64, f64)> {
-    let oc = ray.origin - centre;
-    let half_b = oc.dot(ray.dir);
-    let discriminant = half_b * half_b - (oc.length_squared() - radius * radius);
-    if discriminant < 0.0 {
-        return None;
-    }
-    let root = discriminant.sqrt();
-    let far = -half_b + root;
-    (far >= 0.0).then_some(((-half_b - root).max(0.0), far))
 }
 
 /// Whether F changes sign between two samples; NaN never does.

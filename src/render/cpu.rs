@@ -23,7 +23,7 @@ use rayon::prelude::*;
 
 use super::{
     bisect, distance_to_boundary, highlight, ray_box, shade, sign_change, FieldEvaluator, Picture,
-    Prepared, PreparedSurface, Ray, RenderStats, ROOT_TOLERANCE,
+    Prepared, PreparedSurface, Ray, RenderStats, INTERVAL_GUARD, ROOT_TOLERANCE,
 };
 use crate::check::MAX_TREE_DEPTH;
 use crate::ir::Color;
@@ -268,13 +268,14 @@ impl<'a> Sampler<'a> {
         t1: f64,
         limit: f64,
     ) -> ControlFlow<Option<f64>> {
-        // The intervals that overlap [t0, t1], one more on each side
-        // against rounding: evaluating extra intervals in order never
-        // changes which sign change comes first.
-        let first = (((t0 - self.enter) / self.step).floor() as isize - 1).max(0) as usize;
+        // The intervals that overlap [t0, t1] widened by INTERVAL_GUARD:
+        // evaluating extra intervals in order never changes which sign
+        // change comes first.
+        let index = |t: f64| (t - self.enter) / self.step;
+        let first = (index(t0) - INTERVAL_GUARD).floor().max(0.0) as usize;
         let end =
-            ((((t1 - self.enter) / self.step).floor() as isize) + 2).min(self.samples as isize);
-        for k in first.max(self.next)..end.max(0) as usize {
+            ((index(t1) + INTERVAL_GUARD).floor() + 1.0).clamp(0.0, self.samples as f64) as usize;
+        for k in first.max(self.next)..end {
             let t_a = self.sample_t(k);
             if t_a >= limit {
                 return ControlFlow::Break(None);

@@ -11,8 +11,13 @@
 //! - The span is cut into `samples` equal intervals,
 //!   t_k = t_enter + k (t_exit - t_enter) / samples, k = 0..=samples. The
 //!   16-tree only decides which intervals are evaluated: those that overlap
-//!   a kept leaf's t-range. So every tree depth finds the same first sign
-//!   change as plain sampling (`tree_depth = 0`), and the same root.
+//!   a kept leaf's t-range [t0, t1] widened by [`INTERVAL_GUARD`] of an
+//!   interval on each side against rounding, that is k from
+//!   `floor((t0 - t_enter) / step - INTERVAL_GUARD)` to
+//!   `floor((t1 - t_enter) / step + INTERVAL_GUARD)`, clamped to the span,
+//!   evaluated in increasing k and never twice. So every tree depth finds
+//!   the same first sign change as plain sampling (`tree_depth = 0`), and
+//!   the same root.
 //! - A sign change between t_a and t_b brackets a root; at most `bisection`
 //!   halvings refine it and the bracket's midpoint is the hit ([`bisect`]).
 //!   Before each halving, the bracket stops being refined once its length
@@ -45,6 +50,13 @@ pub const SILHOUETTE_COS: f64 = 0.25;
 /// than this to the domain's boundary take the boundary colour, fading out
 /// linearly across the band.
 pub const BOUNDARY_PIXELS: f64 = 1.5;
+
+/// How far, in sample intervals, a leaf's t-range is widened before
+/// choosing the intervals it overlaps: far more than the rounding of the
+/// ray-box and index arithmetic, in f64 or in f32 (an index error of about
+/// 1e-7 times t / step), and far less than the whole interval a cruder
+/// guard would evaluate at each end of every run of leaves.
+pub const INTERVAL_GUARD: f64 = 1.0 / 16.0;
 
 /// The bracket length, in pixels at the bracket's distance, below which
 /// bisection stops: the hit is then within 1/2048 of a pixel of the root

@@ -18,15 +18,17 @@
 
 use std::ops::ControlFlow;
 
-use glam::DVec4;
+use glam::{BVec4, DVec4};
 use rayon::prelude::*;
 
 use super::{
-    bisect, distance_to_boundary, highlight, ray_box, shade, sign_change, FieldEvaluator, Picture,
-    Prepared, PreparedSurface, Ray, RenderStats, INTERVAL_GUARD, ROOT_TOLERANCE,
+    bisect, distance_to_boundary, highlight, ray_box, shade, sign_change, slab_range,
+    FieldEvaluator, Picture, Prepared, PreparedSurface, Ray, RenderStats, INTERVAL_GUARD,
+    ROOT_TOLERANCE,
 };
 use crate::check::MAX_TREE_DEPTH;
 use crate::ir::Color;
+use crate::tree16::Cell;
 
 /// Renders the picture. `progress` is called once per finished row.
 pub fn render<E, M>(
@@ -179,26 +181,34 @@ impl<E: FieldEvaluator> Worker<'_, E> {
         let dir_mask = (0..4)
             .filter(|&axis| ray.dir[axis] < 0.0)
             .fold(0, |mask, axis| mask | 1 << axis);
-        // cursors[level]: the cell at that depth whose children are being
-        // tried, and the position i of the next one.
+        let slabs = Slabs::new(ray);
+        let root = &tree.cells[0];
         let mut cursors = [Cursor::default(); MAX_TREE_DEPTH as usize];
+        cursors[0] = Cursor::new(
+            root,
+            dir_mask,
+            &slabs,
+            slabs.planes(root.lo),
+            slabs.planes(root.hi),
+        );
         let mut level = 0;
         loop {
             let cursor = &mut cursors[level];
-            if cursor.next == 16 {
+            if cursor.pending == 0 {
                 if level == 0 {
                     return None;
                 }
                 level -= 1;
                 continue;
             }
-            let c = usize::from(cursor.next) ^ dir_mask;
-            cursor.next += 1;
-            let Some(child) = tree.cells[cursor.cell as usize].kept_child(c) else {
-                continue;
-            };
-            let cell = &tree.cells[child];
-            let Some((t0, t1)) = ray_box(ray, cell.lo, cell.hi) else {
+            let c = cursor.pending.trailing_zeros() as usize ^ dir_mask;
+            cursor.pending &= cursor.pending - 1;
+            // ray_box of child c's box, from the planes it shares with its
+            // parent and siblings.
+            let upper = BVec4::new(c & 1 != 0, c & 2 != 0, c & 4 != 0, c & 8 != 0);
+            let t_lo = DVec4::select(upper, cursor.t_mid, cursor.t_lo);
+            let t_hi = DVec4::select(upper, cursor.t_hi, cursor.t_mid);
+            let Some((t0, t1)) = slab_range(t_lo, t_hi) else {
                 continue;
             };
             // Cells are entered front to back: nothing later can come first.
@@ -210,22 +220,73 @@ impl<E: FieldEvaluator> Worker<'_, E> {
                     return root;
                 }
             } else {
+                let rank = (cursor.mask & ((1 << c) - 1)).count_ones();
+                let child = &tree.cells[(cursor.first_child + rank) as usize];
                 level += 1;
-                cursors[level] = Cursor {
-                    cell: child as u32,
-                    next: 0,
-                };
+                cursors[level] = Cursor::new(child, dir_mask, &slabs, t_lo, t_hi);
             }
         }
     }
 }
 
-/// One level of a ray's walk down a 16-tree: a cell and the crossing-order
-/// position of its next child to try.
+/// The ray's slab-test constants, shared by every box along it.
+struct Slabs {
+    origin: DVec4,
+    inv: DVec4,
+}
+
+impl Slabs {
+    fn new(ray: &Ray) -> Slabs {
+        Slabs {
+            origin: ray.origin,
+            inv: ray.dir.recip(),
+        }
+    }
+
+    /// The ray parameter where it meets the planes x_a = p_a, as `ray_box`
+    /// computes it.
+    fn planes(&self, p: DVec4) -> DVec4 {
+        (p - self.origin) * self.inv
+    }
+}
+
+/// One level of a ray's walk down a 16-tree: a cell, its kept children not
+/// yet tried, and the ray parameter at its lower, middle and upper planes
+/// along each axis (a child's box is bounded by two of the three).
 #[derive(Copy, Clone, Default)]
 struct Cursor {
-    cell: u32,
-    next: u8,
+    first_child: u32,
+    mask: u16,
+    /// Bit i set: kept child i ^ dir_mask is still to be tried.
+    pending: u16,
+    t_lo: DVec4,
+    t_mid: DVec4,
+    t_hi: DVec4,
+}
+
+impl Cursor {
+    fn new(cell: &Cell, dir_mask: usize, slabs: &Slabs, t_lo: DVec4, t_hi: DVec4) -> Cursor {
+        Cursor {
+            first_child: cell.first_child,
+            mask: cell.child_mask,
+            pending: crossing_order(cell.child_mask, dir_mask),
+            t_lo,
+            t_mid: slabs.planes(cell.centre()),
+            t_hi,
+        }
+    }
+}
+
+/// `mask` with bit c moved to bit c ^ dir_mask: flipping bit a of every
+/// index swaps the blocks of 2^a bits that differ only in bit a.
+fn crossing_order(mask: u16, dir_mask: usize) -> u16 {
+    const LOWER: [u16; 4] = [0x5555, 0x3333, 0x0f0f, 0x00ff];
+    (0..4)
+        .filter(|&axis| dir_mask & 1 << axis != 0)
+        .fold(mask, |m, axis| {
+            let shift = 1 << axis;
+            ((m & LOWER[axis]) << shift) | ((m >> shift) & LOWER[axis])
+        })
 }
 
 /// The sample intervals of one ray's span (see [`crate::render`]) and how
@@ -296,5 +357,22 @@ impl<'a> Sampler<'a> {
             self.next = k + 1;
         }
         ControlFlow::Continue(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crossing_order_moves_bit_c_to_c_xor_dir_mask() {
+        for dir_mask in 0..16 {
+            for mask in [0x0001u16, 0x8421, 0xbeef, 0x1234, 0xffff, 0x0360] {
+                let moved = crossing_order(mask, dir_mask);
+                for c in 0..16 {
+                    assert_eq!(moved >> (c ^ dir_mask) & 1, mask >> c & 1);
+                }
+            }
+        }
     }
 }

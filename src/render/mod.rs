@@ -212,8 +212,13 @@ impl Renderer {
 /// The t-range where `ray` is inside the box, clipped to t >= 0.
 pub fn ray_box(ray: &Ray, lo: DVec4, hi: DVec4) -> Option<(f64, f64)> {
     let inv = ray.dir.recip();
-    let a = (lo - ray.origin) * inv;
-    let b = (hi - ray.origin) * inv;
+    slab_range((lo - ray.origin) * inv, (hi - ray.origin) * inv)
+}
+
+/// The slab test's last step: the t-range inside a box, clipped to t >= 0,
+/// from the ray parameters `a` and `b` where the ray meets the box's
+/// lower and upper planes along each axis.
+pub fn slab_range(a: DVec4, b: DVec4) -> Option<(f64, f64)> {
     // A zero direction component gives +-inf (or NaN at a face: max/min
     // below skip it), which is what the slab test wants.
     let near = a.min(b).max_element().max(0.0);

@@ -200,6 +200,26 @@ light point { position = (1, 1, 1, 4); }";
 }
 
 #[test]
+fn rays_along_cell_faces_see_the_same_image() {
+    // The camera's hyperplane is z = 0, the midplane of the domain and of
+    // every level of cells: every ray has dir.z = 0 and lies in cell faces.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/hypersphere.imp4");
+    let scene = check_file(std::path::Path::new(path))
+        .unwrap()
+        .scene
+        .unwrap();
+    let size = |tree_depth| Overrides {
+        width: Some(33),
+        height: Some(33),
+        tree_depth: Some(tree_depth),
+        samples: None,
+    };
+    let plain = Renderer::new(&scene, scene.default_params(), size(0)).unwrap();
+    let deep = Renderer::new(&scene, scene.default_params(), size(5)).unwrap();
+    assert_eq!(plain.render_cpu(&|| ()).0, deep.render_cpu(&|| ()).0);
+}
+
+#[test]
 fn the_tree_does_not_change_the_image() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/tiger.imp4");
     let scene = check_file(std::path::Path::new(path))

@@ -218,11 +218,18 @@ pub fn ray_box(ray: &Ray, lo: DVec4, hi: DVec4) -> Option<(f64, f64)> {
 /// The slab test's last step: the t-range inside a box, clipped to t >= 0,
 /// from the ray parameters `a` and `b` where the ray meets the box's
 /// lower and upper planes along each axis.
+///
+/// A zero direction component gives +-inf, which is what the slab test
+/// wants, except for a ray that lies in one of the planes: 0 * inf is NaN,
+/// and that axis must not bound the range (the ray is in the closed box
+/// along it), or a ray along a cell's face would miss both cells that
+/// share it.
 pub fn slab_range(a: DVec4, b: DVec4) -> Option<(f64, f64)> {
-    // A zero direction component gives +-inf (or NaN at a face: max/min
-    // below skip it), which is what the slab test wants.
-    let near = a.min(b).max_element().max(0.0);
-    let far = a.max(b).min_element();
+    let in_plane = a.is_nan_mask() | b.is_nan_mask();
+    let near = DVec4::select(in_plane, DVec4::NEG_INFINITY, a.min(b));
+    let far = DVec4::select(in_plane, DVec4::INFINITY, a.max(b));
+    let near = near.max_element().max(0.0);
+    let far = far.min_element();
     (near <= far).then_some((near, far))
 }
 

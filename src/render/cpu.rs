@@ -184,13 +184,8 @@ impl<E: FieldEvaluator> Worker<'_, E> {
         let slabs = Slabs::new(ray);
         let root = &tree.cells[0];
         let mut cursors = [Cursor::default(); MAX_TREE_DEPTH as usize];
-        cursors[0] = Cursor::new(
-            root,
-            dir_mask,
-            &slabs,
-            slabs.planes(root.lo),
-            slabs.planes(root.hi),
-        );
+        let (t_lo, t_hi) = (slabs.planes(root.lo), slabs.planes(root.hi));
+        cursors[0] = Cursor::new(root, dir_mask, &slabs, (t_lo, t_hi), (enter, exit));
         let mut level = 0;
         loop {
             let cursor = &mut cursors[level];
@@ -223,7 +218,7 @@ impl<E: FieldEvaluator> Worker<'_, E> {
                 let rank = (cursor.mask & ((1 << c) - 1)).count_ones();
                 let child = &tree.cells[(cursor.first_child + rank) as usize];
                 level += 1;
-                cursors[level] = Cursor::new(child, dir_mask, &slabs, t_lo, t_hi);
+                cursors[level] = Cursor::new(child, dir_mask, &slabs, (t_lo, t_hi), (t0, t1));
             }
         }
     }
@@ -265,17 +260,65 @@ struct Cursor {
 }
 
 impl Cursor {
-    fn new(cell: &Cell, dir_mask: usize, slabs: &Slabs, t_lo: DVec4, t_hi: DVec4) -> Cursor {
+    /// Enters `cell`, whose planes the ray meets at `t_lo` and `t_hi` and
+    /// whose box it is in for `range`.
+    fn new(
+        cell: &Cell,
+        dir_mask: usize,
+        slabs: &Slabs,
+        (t_lo, t_hi): (DVec4, DVec4),
+        range: (f64, f64),
+    ) -> Cursor {
+        let t_mid = slabs.planes(cell.centre());
+        let candidates = halves_met(t_lo, t_mid, range) | halves_met(t_hi, t_mid, range) << 4;
         Cursor {
             first_child: cell.first_child,
             mask: cell.child_mask,
-            pending: crossing_order(cell.child_mask, dir_mask),
+            pending: crossing_order(cell.child_mask & CHILDREN_IN[candidates as usize], dir_mask),
             t_lo,
-            t_mid: slabs.planes(cell.centre()),
+            t_mid,
             t_hi,
         }
     }
 }
+
+/// Bit a set unless the slab between the planes met at `a[axis]` and
+/// `b[axis]` lies wholly before or after `range`. A child outside such a
+/// slab gets no range from `slab_range` (its range is within its
+/// parent's and within that slab), so it need not be tried; a ray in one
+/// of the planes (NaN) is in the slab.
+fn halves_met(a: DVec4, b: DVec4, (t0, t1): (f64, f64)) -> u32 {
+    let outside = a.max(b).cmplt(DVec4::splat(t0)) | a.min(b).cmpgt(DVec4::splat(t1));
+    let in_plane = a.is_nan_mask() | b.is_nan_mask();
+    !(outside & !in_plane).bitmask() & 0xf
+}
+
+/// For bits 0..4 (lower half met along axis a) and 4..8 (upper half met
+/// along axis a - 4), the children in every met half.
+const CHILDREN_IN: [u16; 256] = {
+    let mut table = [0u16; 256];
+    let mut halves = 0;
+    while halves < 256 {
+        let mut children = 0u16;
+        let mut c = 0;
+        while c < 16 {
+            let mut met = true;
+            let mut axis = 0;
+            while axis < 4 {
+                let half = if c & (1 << axis) != 0 { axis + 4 } else { axis };
+                met &= halves & (1 << half) != 0;
+                axis += 1;
+            }
+            if met {
+                children |= 1 << c;
+            }
+            c += 1;
+        }
+        table[halves] = children;
+        halves += 1;
+    }
+    table
+};
 
 /// `mask` with bit c moved to bit c ^ dir_mask: flipping bit a of every
 /// index swaps the blocks of 2^a bits that differ only in bit a.
@@ -363,6 +406,16 @@ impl<'a> Sampler<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn children_in_keeps_the_children_in_met_halves() {
+        assert_eq!(CHILDREN_IN[0xff], 0xffff);
+        assert_eq!(CHILDREN_IN[0x0f], 0x0001);
+        assert_eq!(CHILDREN_IN[0xf0], 0x8000);
+        // Along x only the upper half, the others both: the odd children.
+        assert_eq!(CHILDREN_IN[0xfe], 0xaaaa);
+        assert_eq!(CHILDREN_IN[0xee], 0);
+    }
 
     #[test]
     fn crossing_order_moves_bit_c_to_c_xor_dir_mask() {

@@ -262,6 +262,7 @@ struct Cursor {
 impl Cursor {
     /// Enters `cell`, whose planes the ray meets at `t_lo` and `t_hi` and
     /// whose box it is in for `range`.
+    #[inline(always)]
     fn new(
         cell: &Cell,
         dir_mask: usize,

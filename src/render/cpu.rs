@@ -23,7 +23,7 @@ use rayon::prelude::*;
 
 use super::{
     bisect, distance_to_boundary, highlight, ray_box, shade, sign_change, slab_range,
-    FieldEvaluator, Picture, Prepared, PreparedSurface, Ray, RenderStats, INTERVAL_GUARD,
+    FieldEvaluator, Picture, Prepared, PreparedSurface, Ray, RenderStats, Slabs, INTERVAL_GUARD,
     ROOT_TOLERANCE,
 };
 use crate::check::MAX_TREE_DEPTH;
@@ -224,27 +224,6 @@ impl<E: FieldEvaluator> Worker<'_, E> {
     }
 }
 
-/// The ray's slab-test constants, shared by every box along it.
-struct Slabs {
-    origin: DVec4,
-    inv: DVec4,
-}
-
-impl Slabs {
-    fn new(ray: &Ray) -> Slabs {
-        Slabs {
-            origin: ray.origin,
-            inv: ray.dir.recip(),
-        }
-    }
-
-    /// The ray parameter where it meets the planes x_a = p_a, as `ray_box`
-    /// computes it.
-    fn planes(&self, p: DVec4) -> DVec4 {
-        (p - self.origin) * self.inv
-    }
-}
-
 /// One level of a ray's walk down a 16-tree: a cell, its kept children not
 /// yet tried, and the ray parameter at its lower, middle and upper planes
 /// along each axis (a child's box is bounded by two of the three).
@@ -286,12 +265,10 @@ impl Cursor {
 /// Bit a set unless the slab between the planes met at `a[axis]` and
 /// `b[axis]` lies wholly before or after `range`. A child outside such a
 /// slab gets no range from `slab_range` (its range is within its
-/// parent's and within that slab), so it need not be tried; a ray in one
-/// of the planes (NaN) is in the slab.
+/// parent's and within that slab), so it need not be tried.
 fn halves_met(a: DVec4, b: DVec4, (t0, t1): (f64, f64)) -> u32 {
     let outside = a.max(b).cmplt(DVec4::splat(t0)) | a.min(b).cmpgt(DVec4::splat(t1));
-    let in_plane = a.is_nan_mask() | b.is_nan_mask();
-    !(outside & !in_plane).bitmask() & 0xf
+    !outside.bitmask() & 0xf
 }
 
 /// For bits 0..4 (lower half met along axis a) and 4..8 (upper half met

@@ -211,25 +211,46 @@ impl Renderer {
 
 /// The t-range where `ray` is inside the box, clipped to t >= 0.
 pub fn ray_box(ray: &Ray, lo: DVec4, hi: DVec4) -> Option<(f64, f64)> {
-    let inv = ray.dir.recip();
-    slab_range((lo - ray.origin) * inv, (hi - ray.origin) * inv)
+    let slabs = Slabs::new(ray);
+    slab_range(slabs.planes(lo), slabs.planes(hi))
+}
+
+/// A ray's slab-test constants, shared by every box along it.
+#[derive(Copy, Clone, Debug)]
+pub struct Slabs {
+    origin: DVec4,
+    inv: DVec4,
+}
+
+impl Slabs {
+    pub fn new(ray: &Ray) -> Slabs {
+        Slabs {
+            origin: ray.origin,
+            inv: ray.dir.recip(),
+        }
+    }
+
+    /// The ray parameters where the ray meets the planes x_a = p_a.
+    ///
+    /// A zero direction component gives +-inf, which is what the slab test
+    /// wants, except for a ray that lies in the plane: 0 * inf is NaN. Such
+    /// a ray counts as just below the plane (the parameter becomes
+    /// `inv_a`, what a tiny positive p_a - o_a would give), so of two cells
+    /// sharing that face it is in the lower one only: every point of it is
+    /// in both closed cells, so either finds the same roots, and this way
+    /// it neither misses both nor walks both.
+    pub fn planes(&self, p: DVec4) -> DVec4 {
+        let t = (p - self.origin) * self.inv;
+        DVec4::select(t.is_nan_mask(), self.inv, t)
+    }
 }
 
 /// The slab test's last step: the t-range inside a box, clipped to t >= 0,
 /// from the ray parameters `a` and `b` where the ray meets the box's
-/// lower and upper planes along each axis.
-///
-/// A zero direction component gives +-inf, which is what the slab test
-/// wants, except for a ray that lies in one of the planes: 0 * inf is NaN,
-/// and that axis must not bound the range (the ray is in the closed box
-/// along it), or a ray along a cell's face would miss both cells that
-/// share it.
+/// lower and upper planes along each axis ([`Slabs::planes`], never NaN).
 pub fn slab_range(a: DVec4, b: DVec4) -> Option<(f64, f64)> {
-    let in_plane = a.is_nan_mask() | b.is_nan_mask();
-    let near = DVec4::select(in_plane, DVec4::NEG_INFINITY, a.min(b));
-    let far = DVec4::select(in_plane, DVec4::INFINITY, a.max(b));
-    let near = near.max_element().max(0.0);
-    let far = far.min_element();
+    let near = a.min(b).max_element().max(0.0);
+    let far = a.max(b).min_element();
     (near <= far).then_some((near, far))
 }
 

@@ -22,9 +22,8 @@ use glam::{BVec4, DVec4};
 use rayon::prelude::*;
 
 use super::{
-    bisect, distance_to_boundary, highlight, ray_box, shade, sign_change, slab_range,
-    FieldEvaluator, Picture, Prepared, PreparedSurface, Ray, RenderStats, Slabs, INTERVAL_GUARD,
-    ROOT_TOLERANCE,
+    bisect, distance_to_boundary, highlight, shade, sign_change, slab_range, FieldEvaluator,
+    Picture, Prepared, PreparedSurface, Ray, RenderStats, Slabs, INTERVAL_GUARD, ROOT_TOLERANCE,
 };
 use crate::check::MAX_TREE_DEPTH;
 use crate::ir::Color;
@@ -158,7 +157,13 @@ impl<E: FieldEvaluator> Worker<'_, E> {
         ray: &Ray,
         limit: f64,
     ) -> Option<f64> {
-        let (enter, exit) = ray_box(ray, surface.domain.lo, surface.domain.hi)?;
+        // The root cell is the domain: its planes also give the span.
+        let slabs = Slabs::new(ray);
+        let (t_lo, t_hi) = (
+            slabs.planes(surface.domain.lo),
+            slabs.planes(surface.domain.hi),
+        );
+        let (enter, exit) = slab_range(t_lo, t_hi)?;
         if enter >= limit {
             return None;
         }
@@ -181,11 +186,14 @@ impl<E: FieldEvaluator> Worker<'_, E> {
         let dir_mask = (0..4)
             .filter(|&axis| ray.dir[axis] < 0.0)
             .fold(0, |mask, axis| mask | 1 << axis);
-        let slabs = Slabs::new(ray);
-        let root = &tree.cells[0];
         let mut cursors = [Cursor::default(); MAX_TREE_DEPTH as usize];
-        let (t_lo, t_hi) = (slabs.planes(root.lo), slabs.planes(root.hi));
-        cursors[0] = Cursor::new(root, dir_mask, &slabs, (t_lo, t_hi), (enter, exit));
+        cursors[0] = Cursor::new(
+            &tree.cells[0],
+            dir_mask,
+            &slabs,
+            (t_lo, t_hi),
+            (enter, exit),
+        );
         let mut level = 0;
         loop {
             let cursor = &mut cursors[level];
@@ -198,8 +206,8 @@ impl<E: FieldEvaluator> Worker<'_, E> {
             }
             let c = cursor.pending.trailing_zeros() as usize ^ dir_mask;
             cursor.pending &= cursor.pending - 1;
-            // ray_box of child c's box, from the planes it shares with its
-            // parent and siblings.
+            // The slab test of child c's box, from the planes it shares with
+            // its parent and siblings.
             let upper = BVec4::new(c & 1 != 0, c & 2 != 0, c & 4 != 0, c & 8 != 0);
             let t_lo = DVec4::select(upper, cursor.t_mid, cursor.t_lo);
             let t_hi = DVec4::select(upper, cursor.t_hi, cursor.t_mid);

@@ -209,13 +209,9 @@ impl Renderer {
     }
 }
 
-/// The t-range where `ray` is inside the box, clipped to t >= 0.
-pub fn ray_box(ray: &Ray, lo: DVec4, hi: DVec4) -> Option<(f64, f64)> {
-    let slabs = Slabs::new(ray);
-    slab_range(slabs.planes(lo), slabs.planes(hi))
-}
-
-/// A ray's slab-test constants, shared by every box along it.
+/// A ray's slab-test constants, shared by every box along it: the
+/// t-range where the ray is inside the box [lo, hi], clipped to t >= 0, is
+/// `slab_range(slabs.planes(lo), slabs.planes(hi))`.
 #[derive(Copy, Clone, Debug)]
 pub struct Slabs {
     origin: DVec4,

@@ -4,17 +4,19 @@
 //! In: a [`Prepared`] scene and a factory of per-worker evaluators (one per
 //! surface, in the surfaces' order). Out: the [`Picture`] and the counts.
 //!
-//! A ray walks each surface's 16-tree depth first with one cursor per
-//! level, trying a cell's children in the order c = i XOR dir_mask
-//! (i = 0..16, bit a of dir_mask set iff dir[a] < 0), which meets the
-//! crossed ones front to back, and entering only those whose box its line
-//! crosses (ray-box slab tests), so its cost grows with the cells it
-//! crosses, not with the tree. The first cell entered at or beyond the
-//! current nearest hit ends the walk. Boxes rather than bounding hyperspheres: a
-//! 4-cube's bounding sphere has a radius of a whole side, so sphere ranges
-//! are about twice as long and overlap their siblings'; disjoint boxes
-//! give disjoint t-ranges in order, which is what lets the sampler stop at
-//! the first sign change.
+//! A ray walks each surface's 16-tree as the module [`crate::render`]
+//! says, with a fixed array of one cursor per level (at most
+//! `MAX_TREE_DEPTH`), so its cost grows with the cells it crosses, not
+//! with the tree. Two shortcuts leave the walk unchanged: the slab planes
+//! of a cell's children are its own lower, middle and upper planes, made
+//! once per entered cell; and children in a half that the cell's range
+//! does not meet along some axis, which the slab test would reject, are
+//! dropped from the cursor's pending mask before any test.
+//!
+//! Cells are bounded by boxes, not by the thesis's bounding hyperspheres:
+//! measured (docs/performance.md), spheres were slower on every example,
+//! needed more evaluations, and changed the image, since overlapping
+//! sphere ranges are not met front to back.
 
 use std::ops::ControlFlow;
 

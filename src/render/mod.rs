@@ -8,16 +8,22 @@
 //! pixel (docs/language.md sections 2, 10, 13):
 //! - A ray is cast in each surface's own coordinates ([`Ray::to_local`]);
 //!   its *span* is the part with t >= 0 inside the domain box.
-//! - The span is cut into `samples` equal intervals,
-//!   t_k = t_enter + k (t_exit - t_enter) / samples, k = 0..=samples. The
-//!   16-tree only decides which intervals are evaluated: those that overlap
-//!   a kept leaf's t-range [t0, t1] widened by [`INTERVAL_GUARD`] of an
-//!   interval on each side against rounding, that is k from
-//!   `floor((t0 - t_enter) / step - INTERVAL_GUARD)` to
-//!   `floor((t1 - t_enter) / step + INTERVAL_GUARD)`, clamped to the span,
-//!   evaluated in increasing k and never twice. So every tree depth finds
-//!   the same first sign change as plain sampling (`tree_depth = 0`), and
-//!   the same root.
+//! - Slab test ([`Slabs`], [`slab_range`]): with inv = 1 / dir, the ray
+//!   meets the planes x_a = p_a at (p - origin) * inv, where a NaN
+//!   (0 * inf: the ray lies in the plane) is replaced by inv_a. A box
+//!   [lo, hi] with plane parameters a (lo) and b (hi) is crossed over
+//!   near = max(0, max_a min(a_a, b_a)) .. far = min_a max(a_a, b_a),
+//!   if near <= far. The span is the domain's range.
+//! - The 16-tree walk, depth first from the root (the domain): a cell's
+//!   children are tried in the order c = i XOR dir_mask, i = 0..16, with
+//!   bit a of dir_mask set iff `dir[a] < 0`, skipping those not in the
+//!   cell's `child_mask`; child c's box is its parent's halved
+//!   (mid = 0.5 (lo + hi); bit a of c picks [mid_a, hi_a] over
+//!   [lo_a, mid_a]). A child whose slab range is empty is skipped; one
+//!   whose near is at or beyond the nearest hit so far (over the surfaces
+//!   already traced, in scene order) ends this surface's walk, since the
+//!   order meets crossed children front to back; a leaf is sampled (next
+//!   rule) over [near, far]; any other child is walked.
 //! - A sign change between t_a and t_b brackets a root; at most `bisection`
 //!   halvings refine it and the bracket's midpoint is the hit ([`bisect`]).
 //!   Before each halving, the bracket stops being refined once its length

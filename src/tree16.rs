@@ -54,10 +54,8 @@ impl Cell {
 
     /// The index in `cells` of kept child `c`, or `None` if it was discarded.
     pub fn kept_child(&self, c: usize) -> Option<usize> {
-        let bit = 1u16 << c;
-        (self.child_mask & bit != 0).then(|| {
-            self.first_child as usize + (self.child_mask & (bit - 1)).count_ones() as usize
-        })
+        (self.child_mask & 1 << c != 0)
+            .then(|| (self.first_child + kept_before(self.child_mask, c)) as usize)
     }
 
     pub fn centre(&self) -> DVec4 {
@@ -88,6 +86,12 @@ impl Cell {
             child_mask: 0,
         }
     }
+}
+
+/// How many of the children before `c` a `child_mask` keeps: kept child
+/// c's offset from `first_child`.
+pub fn kept_before(child_mask: u16, c: usize) -> u32 {
+    (child_mask & ((1 << c) - 1)).count_ones()
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]

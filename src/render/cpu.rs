@@ -29,7 +29,7 @@ use super::{
 };
 use crate::check::MAX_TREE_DEPTH;
 use crate::ir::Color;
-use crate::tree16::Cell;
+use crate::tree16::{kept_before, Cell};
 
 /// Renders the picture. `progress` is called once per finished row.
 pub fn render<E, M>(
@@ -225,8 +225,8 @@ impl<E: FieldEvaluator> Worker<'_, E> {
                     return root;
                 }
             } else {
-                let rank = (cursor.mask & ((1 << c) - 1)).count_ones();
-                let child = &tree.cells[(cursor.first_child + rank) as usize];
+                let child =
+                    &tree.cells[(cursor.first_child + kept_before(cursor.mask, c)) as usize];
                 level += 1;
                 cursors[level] = Cursor::new(child, dir_mask, &slabs, (t_lo, t_hi), (t0, t1));
             }

@@ -24,6 +24,18 @@
 //!   already traced, in scene order) ends this surface's walk, since the
 //!   order meets crossed children front to back; a leaf is sampled (next
 //!   rule) over [near, far]; any other child is walked.
+//! - The span is cut into `samples` equal intervals,
+//!   t_k = t_enter + k step, step = (t_exit - t_enter) / samples,
+//!   k = 0..=samples. The 16-tree only decides which intervals are
+//!   evaluated: those that overlap a kept leaf's t-range [t0, t1] widened
+//!   by [`INTERVAL_GUARD`] of an interval on each side against rounding,
+//!   that is k from `floor((t0 - t_enter) / step - INTERVAL_GUARD)` to
+//!   `floor((t1 - t_enter) / step + INTERVAL_GUARD)`, clamped to
+//!   0 <= k < samples, in increasing k and never twice (an interval whose
+//!   start is at or beyond the nearest hit so far ends the surface). Plain
+//!   sampling (`tree_depth = 0`) is the root as the one leaf over the
+//!   span. So every tree depth finds the same first sign change as plain
+//!   sampling, and the same root.
 //! - A sign change between t_a and t_b brackets a root; at most `bisection`
 //!   halvings refine it and the bracket's midpoint is the hit ([`bisect`]).
 //!   Before each halving, the bracket stops being refined once its length
@@ -31,7 +43,9 @@
 //!   ([`ROOT_TOLERANCE`], [`View::pixel_footprint`]), and a halving that
 //!   lands on F = 0 exactly returns that point. The rule reads only the
 //!   bracket, the view and the settings, so the tree depth cannot change it.
-//!   The nearest hit over all surfaces wins.
+//!   The first sign change ends the surface: its root is the surface's hit
+//!   if it is nearer than the nearest hit so far, else the surface has
+//!   none. The nearest hit over all surfaces wins.
 //! - Shading is Phong in R^4 ([`shade`]); the silhouette and boundary
 //!   highlights are blended on top ([`highlight`]).
 

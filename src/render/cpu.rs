@@ -4,23 +4,32 @@
 //! In: a [`Prepared`] scene and a factory of per-worker evaluators (one per
 //! surface, in the surfaces' order). Out: the [`Picture`] and the counts.
 //!
-//! A ray walks each surface's 16-tree front to back with an explicit stack,
-//! entering only the cells its line crosses (ray-box slab tests on the
-//! children of each entered cell), so its cost grows with the cells it
-//! crosses, not with the tree. Boxes rather than bounding hyperspheres: a
-//! 4-cube's bounding sphere has a radius of a whole side, so sphere ranges
-//! are about twice as long and overlap their siblings'; disjoint boxes
-//! give disjoint t-ranges in order, which is what lets the sampler stop at
-//! the first sign change.
+//! A ray walks each surface's 16-tree as the module [`crate::render`]
+//! says, with a fixed array of one cursor per level (at most
+//! `MAX_TREE_DEPTH`), so its cost grows with the cells it crosses, not
+//! with the tree. Two shortcuts leave the walk unchanged: the slab planes
+//! of a cell's children are its own lower, middle and upper planes, made
+//! once per entered cell; and children in a half that the cell's range
+//! does not meet along some axis, which the slab test would reject, are
+//! dropped from the cursor's pending mask before any test.
+//!
+//! Cells are bounded by boxes, not by the thesis's bounding hyperspheres:
+//! measured (docs/performance.md), spheres were slower on every example,
+//! needed more evaluations, and changed the image, since overlapping
+//! sphere ranges are not met front to back.
 
-use glam::DVec4;
+use std::ops::ControlFlow;
+
+use glam::{BVec4, DVec4};
 use rayon::prelude::*;
 
 use super::{
-    bisect, distance_to_boundary, highlight, ray_box, shade, sign_change, FieldEvaluator, Picture,
-    Prepared, PreparedSurface, Ray, RenderStats,
+    bisect, distance_to_boundary, highlight, shade, sign_change, slab_range, FieldEvaluator,
+    Picture, Prepared, PreparedSurface, Ray, RenderStats, Slabs, INTERVAL_GUARD, ROOT_TOLERANCE,
 };
+use crate::check::MAX_TREE_DEPTH;
 use crate::ir::Color;
+use crate::tree16::{kept_before, Cell};
 
 /// Renders the picture. `progress` is called once per finished row.
 pub fn render<E, M>(
@@ -39,7 +48,6 @@ where
             || Worker {
                 prepared,
                 evaluators: make_evaluators(),
-                stack: Vec::new(),
                 evaluations: 0,
             },
             |worker, j| {
@@ -81,11 +89,10 @@ struct Hit {
     local: DVec4,
 }
 
-/// One rayon worker's state: its evaluators and traversal stack.
+/// One rayon worker's state: its evaluators and counts.
 struct Worker<'a, E> {
     prepared: &'a Prepared,
     evaluators: Vec<E>,
-    stack: Vec<(u32, f64, f64)>,
     evaluations: u64,
 }
 
@@ -152,69 +159,261 @@ impl<E: FieldEvaluator> Worker<'_, E> {
         ray: &Ray,
         limit: f64,
     ) -> Option<f64> {
-        let (enter, exit) = ray_box(ray, surface.domain.lo, surface.domain.hi)?;
+        // The root cell is the domain: its planes also give the span.
+        let slabs = Slabs::new(ray);
+        let (t_lo, t_hi) = (
+            slabs.planes(surface.domain.lo),
+            slabs.planes(surface.domain.hi),
+        );
+        let (enter, exit) = slab_range(t_lo, t_hi)?;
         if enter >= limit {
             return None;
         }
-        let settings = &self.prepared.settings;
-        let samples = settings.samples as usize;
-        let step = (exit - enter) / samples as f64;
-        let sample_t = |k: usize| enter + k as f64 * step;
+        let mut sampler = Sampler::new(self.prepared, enter, exit);
         let evaluator = &mut self.evaluators[index];
         let evaluations = &mut self.evaluations;
         let mut f = |t: f64| {
             *evaluations += 1;
             evaluator.value(ray.at(t))
         };
-        // The first interval not yet evaluated, and F at the last sample.
-        let mut next = 0usize;
-        let mut last: Option<(usize, f64)> = None;
         let tree = &surface.tree;
-        self.stack.clear();
-        self.stack.push((0, enter, exit));
-        while let Some((cell, t0, t1)) = self.stack.pop() {
-            if t0 >= limit {
-                break;
-            }
-            let cell = cell as usize;
-            if tree.is_leaf(cell) {
-                // The intervals that overlap [t0, t1], one more on each side
-                // against rounding: evaluating extra intervals in order never
-                // changes which sign change comes first.
-                let first = (((t0 - enter) / step).floor() as isize - 1).max(0) as usize;
-                let end = ((((t1 - enter) / step).floor() as isize) + 2).min(samples as isize);
-                for k in first.max(next)..end.max(0) as usize {
-                    let t_a = sample_t(k);
-                    if t_a >= limit {
-                        return None;
-                    }
-                    let f_a = match last {
-                        Some((at, value)) if at == k => value,
-                        _ => f(t_a),
-                    };
-                    let t_b = sample_t(k + 1);
-                    let f_b = f(t_b);
-                    last = Some((k + 1, f_b));
-                    if sign_change(f_a, f_b) {
-                        let root = bisect(&mut f, t_a, t_b, f_a, settings.bisection);
-                        return (root < limit).then_some(root);
-                    }
-                    next = k + 1;
+        let depth = tree.depth as usize;
+        if depth == 0 {
+            return sampler.leaf(&mut f, enter, exit, limit).break_value()?;
+        }
+        // Child c of a cell is tried as the i-th, c = i ^ dir_mask: along
+        // every axis where two crossed children differ, the ray meets the
+        // half with bit (c ^ dir_mask) = 0 first, so the crossed children
+        // come front to back without sorting.
+        let dir_mask = (0..4)
+            .filter(|&axis| ray.dir[axis] < 0.0)
+            .fold(0, |mask, axis| mask | 1 << axis);
+        let mut cursors = [Cursor::default(); MAX_TREE_DEPTH as usize];
+        cursors[0] = Cursor::new(
+            &tree.cells[0],
+            dir_mask,
+            &slabs,
+            (t_lo, t_hi),
+            (enter, exit),
+        );
+        let mut level = 0;
+        loop {
+            let cursor = &mut cursors[level];
+            if cursor.pending == 0 {
+                if level == 0 {
+                    return None;
                 }
+                level -= 1;
                 continue;
             }
-            let parent = tree.cells[cell];
-            let first_child = parent.first_child as usize;
-            let base = self.stack.len();
-            for child in first_child..first_child + parent.child_count as usize {
-                let cell = &tree.cells[child];
-                if let Some((a, b)) = ray_box(ray, cell.lo, cell.hi) {
-                    self.stack.push((child as u32, a, b));
+            let c = cursor.pending.trailing_zeros() as usize ^ dir_mask;
+            cursor.pending &= cursor.pending - 1;
+            // The slab test of child c's box, from the planes it shares with
+            // its parent and siblings.
+            let upper = BVec4::new(c & 1 != 0, c & 2 != 0, c & 4 != 0, c & 8 != 0);
+            let t_lo = DVec4::select(upper, cursor.t_mid, cursor.t_lo);
+            let t_hi = DVec4::select(upper, cursor.t_hi, cursor.t_mid);
+            let Some((t0, t1)) = slab_range(t_lo, t_hi) else {
+                continue;
+            };
+            // Cells are entered front to back: nothing later can come first.
+            if t0 >= limit {
+                return None;
+            }
+            if level + 1 == depth {
+                if let ControlFlow::Break(root) = sampler.leaf(&mut f, t0, t1, limit) {
+                    return root;
+                }
+            } else {
+                let child =
+                    &tree.cells[(cursor.first_child + kept_before(cursor.mask, c)) as usize];
+                level += 1;
+                cursors[level] = Cursor::new(child, dir_mask, &slabs, (t_lo, t_hi), (t0, t1));
+            }
+        }
+    }
+}
+
+/// One level of a ray's walk down a 16-tree: a cell, its kept children not
+/// yet tried, and the ray parameter at its lower, middle and upper planes
+/// along each axis (a child's box is bounded by two of the three).
+#[derive(Copy, Clone, Default)]
+struct Cursor {
+    first_child: u32,
+    mask: u16,
+    /// Bit i set: kept child i ^ dir_mask is still to be tried.
+    pending: u16,
+    t_lo: DVec4,
+    t_mid: DVec4,
+    t_hi: DVec4,
+}
+
+impl Cursor {
+    /// Enters `cell`, whose planes the ray meets at `t_lo` and `t_hi` and
+    /// whose box it is in for `range`.
+    #[inline(always)]
+    fn new(
+        cell: &Cell,
+        dir_mask: usize,
+        slabs: &Slabs,
+        (t_lo, t_hi): (DVec4, DVec4),
+        range: (f64, f64),
+    ) -> Cursor {
+        let t_mid = slabs.planes(cell.centre());
+        let candidates = halves_met(t_lo, t_mid, range) | halves_met(t_hi, t_mid, range) << 4;
+        Cursor {
+            first_child: cell.first_child,
+            mask: cell.child_mask,
+            pending: crossing_order(cell.child_mask & CHILDREN_IN[candidates as usize], dir_mask),
+            t_lo,
+            t_mid,
+            t_hi,
+        }
+    }
+}
+
+/// Bit a set unless the slab between the planes met at `a[axis]` and
+/// `b[axis]` lies wholly before or after `range`. A child outside such a
+/// slab gets no range from `slab_range` (its range is within its
+/// parent's and within that slab), so it need not be tried.
+fn halves_met(a: DVec4, b: DVec4, (t0, t1): (f64, f64)) -> u32 {
+    let outside = a.max(b).cmplt(DVec4::splat(t0)) | a.min(b).cmpgt(DVec4::splat(t1));
+    !outside.bitmask() & 0xf
+}
+
+/// For bits 0..4 (lower half met along axis a) and 4..8 (upper half met
+/// along axis a - 4), the children in every met half.
+const CHILDREN_IN: [u16; 256] = {
+    let mut table = [0u16; 256];
+    let mut halves = 0;
+    while halves < 256 {
+        let mut children = 0u16;
+        let mut c = 0;
+        while c < 16 {
+            let mut met = true;
+            let mut axis = 0;
+            while axis < 4 {
+                let half = if c & (1 << axis) != 0 { axis + 4 } else { axis };
+                met &= halves & (1 << half) != 0;
+                axis += 1;
+            }
+            if met {
+                children |= 1 << c;
+            }
+            c += 1;
+        }
+        table[halves] = children;
+        halves += 1;
+    }
+    table
+};
+
+/// `mask` with bit c moved to bit c ^ dir_mask: flipping bit a of every
+/// index swaps the blocks of 2^a bits that differ only in bit a.
+fn crossing_order(mask: u16, dir_mask: usize) -> u16 {
+    const LOWER: [u16; 4] = [0x5555, 0x3333, 0x0f0f, 0x00ff];
+    (0..4)
+        .filter(|&axis| dir_mask & 1 << axis != 0)
+        .fold(mask, |m, axis| {
+            let shift = 1 << axis;
+            ((m & LOWER[axis]) << shift) | ((m >> shift) & LOWER[axis])
+        })
+}
+
+/// The sample intervals of one ray's span (see [`crate::render`]) and how
+/// far they have been evaluated.
+struct Sampler<'a> {
+    prepared: &'a Prepared,
+    enter: f64,
+    step: f64,
+    samples: usize,
+    /// The first interval not yet evaluated.
+    next: usize,
+    /// The last sample evaluated, by index, and F there.
+    last: Option<(usize, f64)>,
+}
+
+impl<'a> Sampler<'a> {
+    fn new(prepared: &'a Prepared, enter: f64, exit: f64) -> Sampler<'a> {
+        let samples = prepared.settings.samples as usize;
+        Sampler {
+            prepared,
+            enter,
+            step: (exit - enter) / samples as f64,
+            samples,
+            next: 0,
+            last: None,
+        }
+    }
+
+    fn sample_t(&self, k: usize) -> f64 {
+        self.enter + k as f64 * self.step
+    }
+
+    /// Evaluates, in order, the intervals not yet evaluated that overlap a
+    /// leaf's t-range [t0, t1]. Breaks with the root of the first sign
+    /// change, or with `None` once the samples reach `limit`.
+    fn leaf(
+        &mut self,
+        f: &mut impl FnMut(f64) -> f64,
+        t0: f64,
+        t1: f64,
+        limit: f64,
+    ) -> ControlFlow<Option<f64>> {
+        // The intervals that overlap [t0, t1] widened by INTERVAL_GUARD:
+        // evaluating extra intervals in order never changes which sign
+        // change comes first.
+        let index = |t: f64| (t - self.enter) / self.step;
+        let first = (index(t0) - INTERVAL_GUARD).floor().max(0.0) as usize;
+        let end =
+            ((index(t1) + INTERVAL_GUARD).floor() + 1.0).clamp(0.0, self.samples as f64) as usize;
+        for k in first.max(self.next)..end {
+            let t_a = self.sample_t(k);
+            if t_a >= limit {
+                return ControlFlow::Break(None);
+            }
+            let f_a = match self.last {
+                Some((at, value)) if at == k => value,
+                _ => f(t_a),
+            };
+            let t_b = self.sample_t(k + 1);
+            let f_b = f(t_b);
+            self.last = Some((k + 1, f_b));
+            if sign_change(f_a, f_b) {
+                let tolerance = ROOT_TOLERANCE * self.prepared.view.pixel_footprint(t_a);
+                let bisection = self.prepared.settings.bisection;
+                let root = bisect(&mut *f, t_a, t_b, f_a, bisection, tolerance);
+                return ControlFlow::Break((root < limit).then_some(root));
+            }
+            self.next = k + 1;
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn children_in_keeps_the_children_in_met_halves() {
+        assert_eq!(CHILDREN_IN[0xff], 0xffff);
+        assert_eq!(CHILDREN_IN[0x0f], 0x0001);
+        assert_eq!(CHILDREN_IN[0xf0], 0x8000);
+        // Along x only the upper half, the others both: the odd children.
+        assert_eq!(CHILDREN_IN[0xfe], 0xaaaa);
+        assert_eq!(CHILDREN_IN[0xee], 0);
+    }
+
+    #[test]
+    fn crossing_order_moves_bit_c_to_c_xor_dir_mask() {
+        for dir_mask in 0..16 {
+            for mask in [0x0001u16, 0x8421, 0xbeef, 0x1234, 0xffff, 0x0360] {
+                let moved = crossing_order(mask, dir_mask);
+                for c in 0..16 {
+                    assert_eq!(moved >> (c ^ dir_mask) & 1, mask >> c & 1);
                 }
             }
-            // Nearest last, so that it is popped first.
-            self.stack[base..].sort_unstable_by(|a, b| b.1.total_cmp(&a.1));
         }
-        None
     }
 }

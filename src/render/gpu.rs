@@ -577,16 +577,11 @@ fn append_cells(tree: &Tree16, root: u32, out: &mut Vec<u32>) {
     out.resize(start + 3 * tree.cells.len(), 0);
     out[start + 2] = root;
     for (index, cell) in tree.cells.iter().enumerate() {
-        let centre = cell.centre();
-        let children = cell.first_child as usize..(cell.first_child + cell.child_count) as usize;
-        let mut mask = 0u32;
-        for child in children.clone() {
-            let upper = (0..4).filter(|&a| tree.cells[child].lo[a] >= centre[a]);
-            mask |= 1 << upper.fold(0, |c, a| c | (1 << a));
-            out[start + 3 * child + 2] = root + index as u32;
-        }
         out[start + 3 * index] = root + cell.first_child;
-        out[start + 3 * index + 1] = mask;
+        out[start + 3 * index + 1] = u32::from(cell.child_mask);
+        for child in cell.first_child..cell.first_child + cell.child_count() {
+            out[start + 3 * child as usize + 2] = root + index as u32;
+        }
     }
 }
 

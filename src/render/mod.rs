@@ -8,13 +8,44 @@
 //! pixel (docs/language.md sections 2, 10, 13):
 //! - A ray is cast in each surface's own coordinates ([`Ray::to_local`]);
 //!   its *span* is the part with t >= 0 inside the domain box.
+//! - Slab test ([`Slabs`], [`slab_range`]): with inv = 1 / dir, the ray
+//!   meets the planes x_a = p_a at (p - origin) * inv, where a NaN
+//!   (0 * inf: the ray lies in the plane) is replaced by inv_a. A box
+//!   [lo, hi] with plane parameters a (lo) and b (hi) is crossed over
+//!   near = max(0, max_a min(a_a, b_a)) .. far = min_a max(a_a, b_a),
+//!   if near <= far. The span is the domain's range.
+//! - The 16-tree walk, depth first from the root (the domain): a cell's
+//!   children are tried in the order c = i XOR dir_mask, i = 0..16, with
+//!   bit a of dir_mask set iff `dir[a] < 0`, skipping those not in the
+//!   cell's `child_mask`; child c's box is its parent's halved
+//!   (mid = 0.5 (lo + hi); bit a of c picks [mid_a, hi_a] over
+//!   [lo_a, mid_a]). A child whose slab range is empty is skipped; one
+//!   whose near is at or beyond the nearest hit so far (over the surfaces
+//!   already traced, in scene order) ends this surface's walk, since the
+//!   order meets crossed children front to back; a leaf is sampled (next
+//!   rule) over [near, far]; any other child is walked.
 //! - The span is cut into `samples` equal intervals,
-//!   t_k = t_enter + k (t_exit - t_enter) / samples, k = 0..=samples. The
-//!   16-tree only decides which intervals are evaluated: those that overlap
-//!   a kept leaf's t-range. So every tree depth finds the same first sign
-//!   change as plain sampling (`tree_depth = 0`), and the same root.
-//! - A sign change brackets a root; `bisection` halvings refine it and the
-//!   bracket's midpoint is the hit. The nearest hit over all surfaces wins.
+//!   t_k = t_enter + k step, step = (t_exit - t_enter) / samples,
+//!   k = 0..=samples. The 16-tree only decides which intervals are
+//!   evaluated: those that overlap a kept leaf's t-range [t0, t1] widened
+//!   by [`INTERVAL_GUARD`] of an interval on each side against rounding,
+//!   that is k from `floor((t0 - t_enter) / step - INTERVAL_GUARD)` to
+//!   `floor((t1 - t_enter) / step + INTERVAL_GUARD)`, clamped to
+//!   0 <= k < samples, in increasing k and never twice (an interval whose
+//!   start is at or beyond the nearest hit so far ends the surface). Plain
+//!   sampling (`tree_depth = 0`) is the root as the one leaf over the
+//!   span. So every tree depth finds the same first sign change as plain
+//!   sampling, and the same root.
+//! - A sign change between t_a and t_b brackets a root; at most `bisection`
+//!   halvings refine it and the bracket's midpoint is the hit ([`bisect`]).
+//!   Before each halving, the bracket stops being refined once its length
+//!   `hi - lo` is at most `ROOT_TOLERANCE * view.pixel_footprint(t_a)`
+//!   ([`ROOT_TOLERANCE`], [`View::pixel_footprint`]), and a halving that
+//!   lands on F = 0 exactly returns that point. The rule reads only the
+//!   bracket, the view and the settings, so the tree depth cannot change it.
+//!   The first sign change ends the surface: its root is the surface's hit
+//!   if it is nearer than the nearest hit so far, else the surface has
+//!   none. The nearest hit over all surfaces wins.
 //! - Shading is Phong in R^4 ([`shade`]); the silhouette and boundary
 //!   highlights are blended on top ([`highlight`]).
 
@@ -40,6 +71,21 @@ pub const SILHOUETTE_COS: f64 = 0.25;
 /// than this to the domain's boundary take the boundary colour, fading out
 /// linearly across the band.
 pub const BOUNDARY_PIXELS: f64 = 1.5;
+
+/// How far, in sample intervals, a leaf's t-range is widened before
+/// choosing the intervals it overlaps: far more than the rounding of the
+/// ray-box and index arithmetic, in f64 or in f32 (an index error of about
+/// 1e-7 times t / step), and far less than the whole interval a cruder
+/// guard would evaluate at each end of every run of leaves.
+pub const INTERVAL_GUARD: f64 = 1.0 / 16.0;
+
+/// The bracket length, in pixels at the bracket's distance, below which
+/// bisection stops: the hit is then within 1/2048 of a pixel of the root
+/// along the ray, far below what a colour or a depth map can show, and a
+/// perspective depth is within `a / (1024 H)` relative (`a = tan(fov/2)`,
+/// H the image height): 1e-5 for 40 degrees at 36 rows. Each halving
+/// finer costs one evaluation per hit.
+pub const ROOT_TOLERANCE: f64 = 1.0 / 1024.0;
 
 /// Evaluates one surface's F and its gradient in the surface's own
 /// coordinates. Each rayon worker owns one per surface (its scratch).
@@ -198,13 +244,42 @@ impl Renderer {
     }
 }
 
-/// The t-range where `ray` is inside the box, clipped to t >= 0.
-pub fn ray_box(ray: &Ray, lo: DVec4, hi: DVec4) -> Option<(f64, f64)> {
-    let inv = ray.dir.recip();
-    let a = (lo - ray.origin) * inv;
-    let b = (hi - ray.origin) * inv;
-    // A zero direction component gives +-inf (or NaN at a face: max/min
-    // below skip it), which is what the slab test wants.
+/// A ray's slab-test constants, shared by every box along it: the
+/// t-range where the ray is inside the box [lo, hi], clipped to t >= 0, is
+/// `slab_range(slabs.planes(lo), slabs.planes(hi))`.
+#[derive(Copy, Clone, Debug)]
+pub struct Slabs {
+    origin: DVec4,
+    inv: DVec4,
+}
+
+impl Slabs {
+    pub fn new(ray: &Ray) -> Slabs {
+        Slabs {
+            origin: ray.origin,
+            inv: ray.dir.recip(),
+        }
+    }
+
+    /// The ray parameters where the ray meets the planes x_a = p_a.
+    ///
+    /// A zero direction component gives +-inf, which is what the slab test
+    /// wants, except for a ray that lies in the plane: 0 * inf is NaN. Such
+    /// a ray counts as just below the plane (the parameter becomes
+    /// `inv_a`, what a tiny positive p_a - o_a would give), so of two cells
+    /// sharing that face it is in the lower one only: every point of it is
+    /// in both closed cells, so either finds the same roots, and this way
+    /// it neither misses both nor walks both.
+    pub fn planes(&self, p: DVec4) -> DVec4 {
+        let t = (p - self.origin) * self.inv;
+        DVec4::select(t.is_nan_mask(), self.inv, t)
+    }
+}
+
+/// The slab test's last step: the t-range inside a box, clipped to t >= 0,
+/// from the ray parameters `a` and `b` where the ray meets the box's
+/// lower and upper planes along each axis ([`Slabs::planes`], never NaN).
+pub fn slab_range(a: DVec4, b: DVec4) -> Option<(f64, f64)> {
     let near = a.min(b).max_element().max(0.0);
     let far = a.max(b).min_element();
     (near <= far).then_some((near, far))
@@ -215,17 +290,23 @@ pub fn sign_change(a: f64, b: f64) -> bool {
     (a <= 0.0 && b > 0.0) || (a > 0.0 && b <= 0.0)
 }
 
-/// Refines a bracket `[lo, hi]` with F(lo) = `f_lo` by `steps` halvings,
-/// keeping the half whose ends differ in sign; returns the midpoint.
+/// Refines a bracket `[lo, hi]` with F(lo) = `f_lo` by at most `steps`
+/// halvings, keeping the half whose ends differ in sign, and stopping once
+/// `hi - lo <= tolerance` (checked before each halving); returns the
+/// midpoint, or a halving point where F is exactly 0.
 pub fn bisect(
     mut f: impl FnMut(f64) -> f64,
     mut lo: f64,
     mut hi: f64,
     f_lo: f64,
     steps: u32,
+    tolerance: f64,
 ) -> f64 {
     let lo_inside = f_lo <= 0.0;
     for _ in 0..steps {
+        if hi - lo <= tolerance {
+            break;
+        }
         let mid = 0.5 * (lo + hi);
         let value = f(mid);
         if value == 0.0 {
@@ -304,8 +385,22 @@ mod tests {
 
     #[test]
     fn bisection_halves_toward_the_root() {
-        let root = bisect(|t| t - 0.3, 0.0, 1.0, -0.3, 40);
+        let root = bisect(|t| t - 0.3, 0.0, 1.0, -0.3, 40, 0.0);
         assert!((root - 0.3).abs() < 1e-11);
+        let mut evaluations = 0;
+        let coarse = bisect(
+            |t| {
+                evaluations += 1;
+                t - 0.3
+            },
+            0.0,
+            1.0,
+            -0.3,
+            40,
+            1.0 / 64.0,
+        );
+        assert_eq!(evaluations, 6);
+        assert!((coarse - 0.3).abs() <= 1.0 / 128.0);
         assert!(!sign_change(f64::NAN, 1.0) && sign_change(-1.0, 0.5));
     }
 }

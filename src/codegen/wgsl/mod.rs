@@ -29,7 +29,7 @@ use std::path::Path;
 use crate::check::MAX_TREE_DEPTH;
 use crate::deriv::gradient;
 use crate::ir::{Axis, BinaryOp, Context, Node, NodeId, Scene, UnaryOp};
-use crate::render::{BOUNDARY_PIXELS, SILHOUETTE_COS};
+use crate::render::{BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE, SILHOUETTE_COS};
 
 use super::{Namer, Writer};
 
@@ -69,19 +69,24 @@ pub fn emit_scene_part(scene: &Scene, source: Option<&Path>) -> String {
     }
     w.line("// The scene's part of the ray-cast shader; the fixed part follows it.");
     w.line("");
-    w.line(&format!(
-        "const SURFACE_COUNT: u32 = {}u;",
-        scene.surfaces.len()
-    ));
-    w.line(&format!(
-        "const PARAM_SLOTS: u32 = {}u;",
-        param_slots(scene.params.len())
-    ));
-    w.line(&format!("const SILHOUETTE_COS: f32 = {SILHOUETTE_COS:?};"));
-    w.line(&format!(
-        "const BOUNDARY_PIXELS: f32 = {BOUNDARY_PIXELS:?};"
-    ));
-    w.line(&format!("const MAX_TREE_DEPTH: u32 = {MAX_TREE_DEPTH}u;"));
+    let counts = [
+        ("SURFACE_COUNT", scene.surfaces.len()),
+        ("PARAM_SLOTS", param_slots(scene.params.len())),
+        ("MAX_TREE_DEPTH", MAX_TREE_DEPTH as usize),
+    ];
+    for (name, value) in counts {
+        w.line(&format!("const {name}: u32 = {value}u;"));
+    }
+    // The renderer's rules, shared with the CPU backend (src/render/mod.rs).
+    let rules = [
+        ("SILHOUETTE_COS", SILHOUETTE_COS),
+        ("BOUNDARY_PIXELS", BOUNDARY_PIXELS),
+        ("INTERVAL_GUARD", INTERVAL_GUARD),
+        ("ROOT_TOLERANCE", ROOT_TOLERANCE),
+    ];
+    for (name, value) in rules {
+        w.line(&format!("const {name}: f32 = {:?};", value as f32));
+    }
 
     let mut param_names = Namer::new();
     let params: Vec<String> = scene

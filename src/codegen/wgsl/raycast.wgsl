@@ -4,7 +4,8 @@
 //
 // The generator (src/codegen/wgsl/mod.rs) puts in front of this file what
 // depends on the scene: the constants SURFACE_COUNT, PARAM_SLOTS,
-// SILHOUETTE_COS, BOUNDARY_PIXELS and MAX_TREE_DEPTH, and the functions
+// SILHOUETTE_COS, BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE and
+// MAX_TREE_DEPTH, and the functions
 // `field_value(surface, p)` and `field_gradient(surface, p)`, which read the
 // params from `params`.
 
@@ -97,8 +98,9 @@ fn camera_ray(i: u32, j: u32) -> Ray {
 }
 
 // A ray prepared for slab tests: its reciprocal direction, and which
-// components are zero (those slabs constrain nothing unless the origin is
-// outside them).
+// components are zero. A ray parallel to a slab lies inside it or not; one
+// lying in a plane counts as just below it (src/render/mod.rs, `Slabs`), so
+// of two cells sharing that face it enters the lower one.
 struct Slabs {
     origin: vec4<f32>,
     inverse: vec4<f32>,
@@ -117,7 +119,7 @@ fn ray_box(ray: Slabs, lo: vec4<f32>, hi: vec4<f32>) -> vec2<f32> {
     let b = (hi - ray.origin) * ray.inverse;
     let near = select(min(a, b), vec4<f32>(-FAR), ray.parallel);
     let far = select(max(a, b), vec4<f32>(FAR), ray.parallel);
-    if any(ray.parallel & ((ray.origin < lo) | (ray.origin > hi))) {
+    if any(ray.parallel & ((ray.origin <= lo) | (ray.origin > hi))) {
         return vec2<f32>(1.0, 0.0);
     }
     let t0 = max(max(max(near.x, near.y), max(near.z, near.w)), 0.0);
@@ -151,11 +153,17 @@ fn value_at(scan: ptr<function, Scan>, t: f32) -> f32 {
     return field_value((*scan).surface, (*scan).ray.origin + t * (*scan).ray.dir);
 }
 
+// At most `bisection` halvings, stopping once the bracket is shorter than
+// ROOT_TOLERANCE pixels at its distance.
 fn bisect(scan: ptr<function, Scan>, lo_start: f32, hi_start: f32, f_lo: f32) -> f32 {
     var lo = lo_start;
     var hi = hi_start;
     let lo_inside = f_lo <= 0.0;
+    let tolerance = ROOT_TOLERANCE * pixel_footprint(lo_start);
     for (var k = 0u; k < frame.bisection; k++) {
+        if hi - lo <= tolerance {
+            break;
+        }
         let mid = 0.5 * (lo + hi);
         let value = value_at(scan, mid);
         if value == 0.0 {
@@ -171,12 +179,13 @@ fn bisect(scan: ptr<function, Scan>, lo_start: f32, hi_start: f32, f_lo: f32) ->
 }
 
 // Evaluates the sample intervals that overlap a leaf's t-range [t0, t1],
-// one more on each side against rounding, and stops at a sign change.
+// widened by INTERVAL_GUARD of an interval against rounding, and stops at
+// a sign change.
 fn scan_leaf(scan: ptr<function, Scan>, t0: f32, t1: f32) {
     let samples = i32(frame.samples);
     let step = (*scan).step;
-    let first = max(i32(floor((t0 - (*scan).enter) / step)) - 1, 0);
-    let end = min(i32(floor((t1 - (*scan).enter) / step)) + 2, samples);
+    let first = max(i32(floor((t0 - (*scan).enter) / step - INTERVAL_GUARD)), 0);
+    let end = min(i32(floor((t1 - (*scan).enter) / step + INTERVAL_GUARD)) + 1, samples);
     for (var k = max(first, i32((*scan).next)); k < end; k++) {
         let t_a = (*scan).enter + f32(k) * step;
         if t_a >= (*scan).limit {

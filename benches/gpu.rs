@@ -1,10 +1,12 @@
-//! Frame times of every example at 512 x 512 on the GPU backend beside the
+//! Frame times of every example at 512 x 512 ([`common::image_side`]) on the GPU backend beside the
 //! CPU reference renderer (rayon over every core), in one run, with the
 //! GPU's pipeline creation and first frame (which uploads the trees)
 //! reported apart from a steady frame (uniforms only). Run with
 //! `cargo bench --bench gpu`; the table goes into docs/performance.md.
 
 use std::time::{Duration, Instant};
+
+mod common;
 
 use imp4::check::check_file;
 use imp4::render::gpu::{Gpu, GpuRenderer};
@@ -26,13 +28,8 @@ fn best_of(frames: usize, mut frame: impl FnMut()) -> Duration {
 }
 
 fn main() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "imp4"))
-        .collect();
-    paths.sort();
+    let side = common::image_side();
+    let paths = common::examples();
     let mut gpu = match Gpu::new() {
         Ok(gpu) => gpu,
         Err(error) => {
@@ -50,9 +47,10 @@ fn main() {
     for path in paths {
         let scene = check_file(&path).unwrap().scene.unwrap();
         let overrides = Overrides {
-            width: Some(512),
-            height: Some(512),
-            ..Overrides::default()
+            width: Some(side),
+            height: Some(side),
+            tree_depth: Some(common::tree_depth(scene.render.tree_depth)),
+            samples: None,
         };
         let start = Instant::now();
         let renderer = Renderer::new(&scene, scene.default_params(), overrides).unwrap();

@@ -1,4 +1,4 @@
-//! Rendering time of every example at 512 x 512, plain sampling
+//! Rendering time of every example at 512 x 512 ([`common::image_side`]), plain sampling
 //! (`tree_depth = 0`) beside the scene's own tree depth, with the F
 //! evaluations per pixel of each. Run with `cargo bench --bench render`;
 //! the table goes into docs/performance.md. Names after `--` keep only the
@@ -6,35 +6,23 @@
 
 use std::time::Instant;
 
+mod common;
+
 use imp4::check::check_file;
 use imp4::render::{Overrides, Renderer};
 
 fn main() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
-    // Cargo passes `--bench` to a bench without the libtest harness.
-    let names: Vec<String> = std::env::args()
-        .skip(1)
-        .filter(|a| !a.starts_with("--"))
-        .collect();
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "imp4"))
-        .filter(|p| {
-            let stem = p.file_stem().unwrap().to_string_lossy();
-            names.is_empty() || names.iter().any(|n| stem.contains(n.as_str()))
-        })
-        .collect();
-    paths.sort();
+    let side = common::image_side();
+    let paths = common::examples();
     println!("| scene | depth | tree build | render, depth 0 | render, tree | speed-up | F evals/pixel, depth 0 | F evals/pixel, tree | same image |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for path in paths {
         let scene = check_file(&path).unwrap().scene.unwrap();
-        let depth = scene.render.tree_depth;
+        let depth = common::tree_depth(scene.render.tree_depth);
         let run = |tree_depth| {
             let overrides = Overrides {
-                width: Some(512),
-                height: Some(512),
+                width: Some(side),
+                height: Some(side),
                 tree_depth: Some(tree_depth),
                 samples: None,
             };
@@ -47,7 +35,7 @@ fn main() {
         };
         let (_, plain_time, plain, plain_stats) = run(0);
         let (build, tree_time, tree, tree_stats) = run(depth);
-        let pixels = f64::from(512 * 512);
+        let pixels = f64::from(side * side);
         println!(
             "| {} | {depth} | {:.2} s | {:.2} s | {:.2} s | {:.1}x | {:.1} | {:.1} | {} |",
             path.file_stem().unwrap().to_string_lossy(),

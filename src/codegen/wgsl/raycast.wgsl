@@ -252,6 +252,54 @@ fn with_entered(entered: vec2<u32>, level: u32, position: u32) -> vec2<u32> {
     return select(vec2<u32>(updated, entered.y), vec2<u32>(entered.x, updated), level >= 8u);
 }
 
+// A cell as one ray sees it: the ray parameters where it meets the cell's
+// lower, middle and upper planes, the t-range inside the cell, and the
+// children worth a slab test.
+struct CellView {
+    at_lo: vec4<f32>,
+    at_mid: vec4<f32>,
+    at_hi: vec4<f32>,
+    range: vec2<f32>,
+    // The kept children in halves of the cell that the ray's range meets
+    // (src/render/cpu.rs drops the others the same way), in crossing
+    // order: bit i is child i ^ dir_mask.
+    candidates: u32,
+}
+
+// The t-range inside the box between two planes' parameters per axis.
+fn slab_range(ray: Slabs, a: vec4<f32>, b: vec4<f32>) -> vec2<f32> {
+    let near = select(min(a, b), vec4<f32>(-FAR), ray.parallel);
+    let far = select(max(a, b), vec4<f32>(FAR), ray.parallel);
+    let t0 = max(max(max(near.x, near.y), max(near.z, near.w)), 0.0);
+    let t1 = min(min(far.x, far.y), min(far.z, far.w));
+    return vec2<f32>(t0, t1);
+}
+
+// The cell at integer coordinates `coords` of a level whose cells have
+// sides `side`, with child mask `mask`, for a ray inside it. Along an axis
+// the ray is parallel to, it is in one half: the upper one iff it is above
+// the middle plane (a ray in that plane counts as just below it).
+fn view_cell(ray: Slabs, corner: vec4<f32>, side: vec4<f32>, coords: vec4<u32>, mask: u32,
+             dir_mask: u32) -> CellView {
+    let lo = corner + vec4<f32>(coords) * side;
+    let hi = corner + vec4<f32>(coords + vec4<u32>(1u)) * side;
+    let mid = 0.5 * (lo + hi);
+    let at_lo = (lo - ray.origin) * ray.inverse;
+    let at_mid = (mid - ray.origin) * ray.inverse;
+    let at_hi = (hi - ray.origin) * ray.inverse;
+    let range = slab_range(ray, at_lo, at_hi);
+    let above = ray.origin > mid;
+    let lower = select(max(at_lo, at_mid) >= vec4<f32>(range.x) & min(at_lo, at_mid) <= vec4<f32>(range.y),
+                       !above, ray.parallel);
+    let upper = select(max(at_mid, at_hi) >= vec4<f32>(range.x) & min(at_mid, at_hi) <= vec4<f32>(range.y),
+                       above, ray.parallel);
+    var halves = select(0u, 0x5555u, lower.x) | select(0u, 0xaaaau, upper.x);
+    halves &= select(0u, 0x3333u, lower.y) | select(0u, 0xccccu, upper.y);
+    halves &= select(0u, 0x0f0fu, lower.z) | select(0u, 0xf0f0u, upper.z);
+    halves &= select(0u, 0x00ffu, lower.w) | select(0u, 0xff00u, upper.w);
+    return CellView(at_lo, at_mid, at_hi, range, crossing_order(mask & halves, dir_mask));
+}
+
 // The first root of surface `index` along `ray` (its own coordinates)
 // before `limit`, or NO_ROOT.
 //
@@ -280,15 +328,16 @@ fn first_root(index: u32, ray: Ray, limit: f32) -> f32 {
     }
     let dir_mask = select(0u, 1u, ray.dir.x < 0.0) | select(0u, 2u, ray.dir.y < 0.0)
         | select(0u, 4u, ray.dir.z < 0.0) | select(0u, 8u, ray.dir.w < 0.0);
-    let extent = surface.domain_hi - surface.domain_lo;
+    let corner = surface.domain_lo;
+    var side = surface.domain_hi - surface.domain_lo;
     var level = 0u;
     var cell = surface.root_cell;
     var coords = vec4<u32>(0u);
+    var view = view_cell(slabs, corner, side, coords, child_mask(cell), dir_mask);
     var entered = vec2<u32>(0u);
     var next = 0u;
     loop {
-        let mask = child_mask(cell);
-        let remaining = crossing_order(mask, dir_mask) & (0xffffu << next);
+        let remaining = view.candidates & (0xffffu << next);
         if remaining == 0u {
             if level == 0u {
                 break;
@@ -296,17 +345,17 @@ fn first_root(index: u32, ray: Ray, limit: f32) -> f32 {
             level -= 1u;
             cell = parent(cell);
             coords = coords >> vec4<u32>(1u);
+            side *= 2.0;
+            view = view_cell(slabs, corner, side, coords, child_mask(cell), dir_mask);
             next = entered_at(entered, level) + 1u;
             continue;
         }
         let position = countTrailingZeros(remaining);
         next = position + 1u;
         let c = position ^ dir_mask;
-        let child_coords = 2u * coords + ((vec4<u32>(c) >> vec4<u32>(0u, 1u, 2u, 3u)) & vec4<u32>(1u));
-        let side = extent * exp2(-f32(level + 1u));
-        let lo = surface.domain_lo + vec4<f32>(child_coords) * side;
-        let hi = surface.domain_lo + vec4<f32>(child_coords + vec4<u32>(1u)) * side;
-        let range = ray_box(slabs, lo, hi);
+        let upper = (vec4<u32>(c) & vec4<u32>(1u, 2u, 4u, 8u)) != vec4<u32>(0u);
+        let range = slab_range(slabs, select(view.at_lo, view.at_mid, upper),
+                               select(view.at_mid, view.at_hi, upper));
         if range.x > range.y {
             continue;
         }
@@ -321,8 +370,11 @@ fn first_root(index: u32, ray: Ray, limit: f32) -> f32 {
         } else {
             entered = with_entered(entered, level, position);
             level += 1u;
+            let mask = child_mask(cell);
             cell = first_child(cell) + countOneBits(mask & ((1u << c) - 1u));
-            coords = child_coords;
+            coords = 2u * coords + select(vec4<u32>(0u), vec4<u32>(1u), upper);
+            side *= 0.5;
+            view = view_cell(slabs, corner, side, coords, child_mask(cell), dir_mask);
             next = 0u;
         }
     }

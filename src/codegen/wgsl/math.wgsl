@@ -29,24 +29,6 @@ fn pow_real(a: f32, b: f32) -> f32 {
     return sqrt(a);
 }
 
-// a^n for an integer n, by repeated squaring.
-fn powi(a: f32, n: i32) -> f32 {
-    var base = a;
-    var e = abs(n);
-    var result = 1.0;
-    loop {
-        if (e & 1) != 0 {
-            result *= base;
-        }
-        e >>= 1u;
-        if e == 0 {
-            break;
-        }
-        base *= base;
-    }
-    return select(result, 1.0 / result, n < 0);
-}
-
 fn cbrt(a: f32) -> f32 {
     return sign(a) * pow(abs(a), 1.0 / 3.0);
 }

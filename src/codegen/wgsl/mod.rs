@@ -369,17 +369,49 @@ impl<'a> Body<'a> {
                     BinaryOp::Atan2 => call("atan2", &[&a, &b]),
                 }
             }
-            Node::PowI(a, 2) => {
-                let a = self.shared_operand(a);
-                Expr {
-                    text: format!("{a} * {a}"),
-                    prec: Prec::Product,
-                }
+            Node::PowI(a, n) => {
+                let base = self.shared_operand(a);
+                self.power(base, n)
             }
-            Node::PowI(a, n) => call("powi", &[&self.operand(a), &Expr::atom(n.to_string())]),
             Node::Const(_) | Node::Var(_) | Node::Param(_) => {
                 unreachable!("leaves are shared slots, never rendered")
             }
+        }
+    }
+
+    /// `base ^ n` as products of repeated squares, each square a `let`
+    /// (square-and-multiply, as `f64::powi` computes it; a loop would not
+    /// unroll on every driver).
+    fn power(&mut self, base: String, n: i32) -> Expr {
+        let magnitude = n.unsigned_abs();
+        let mut factors = Vec::new();
+        let mut square = base;
+        for bit in 0..u32::BITS - magnitude.leading_zeros() {
+            if bit > 0 {
+                square = if magnitude < 4 {
+                    format!("{square} * {square}")
+                } else {
+                    self.bind(Expr {
+                        text: format!("{square} * {square}"),
+                        prec: Prec::Product,
+                    })
+                };
+            }
+            if magnitude & (1 << bit) != 0 {
+                factors.push(square.clone());
+            }
+        }
+        let product = Expr {
+            text: factors.join(" * "),
+            prec: Prec::Product,
+        };
+        if n < 0 {
+            Expr {
+                text: format!("1.0 / {}", product.at(Prec::Atom)),
+                prec: Prec::Product,
+            }
+        } else {
+            product
         }
     }
 

@@ -13,6 +13,7 @@ enum Side {
 }
 
 impl Interval {
+    #[inline]
     fn side(self) -> Side {
         if self.lo >= 0.0 {
             Side::Pos
@@ -23,6 +24,7 @@ impl Interval {
         }
     }
 
+    #[inline]
     pub(super) fn add_interval(self, b: Interval) -> Interval {
         if let Some(s) = Interval::special2(self, b) {
             return s;
@@ -33,10 +35,12 @@ impl Interval {
         }
     }
 
+    #[inline]
     pub(super) fn sub_interval(self, b: Interval) -> Interval {
         self.add_interval(-b)
     }
 
+    #[inline]
     pub(super) fn mul_interval(self, b: Interval) -> Interval {
         if let Some(s) = Interval::special2(self, b) {
             return s;
@@ -64,7 +68,30 @@ impl Interval {
     /// tight hull when `0` is an end of `b` (`[1,2] / [0,1] = [1, inf]`);
     /// ENTIRE when `0` is inside `b` (the two half-lines' hull), or when
     /// `0` is in `b` and inside `a` too.
+    ///
+    /// The common case, a proper divisor on one side of zero (a constant,
+    /// most often), is inlined so that a constant's sign folds away; the
+    /// rest, the same case included, is [`Interval::div_general`].
+    #[inline]
     pub(super) fn div_interval(self, b: Interval) -> Interval {
+        let a = self;
+        let proper = Interval::special2(a, b).is_none() && !(a.lo == 0.0 && a.hi == 0.0);
+        if proper && b.lo > 0.0 {
+            Interval {
+                lo: div_down(a.lo, if a.lo >= 0.0 { b.hi } else { b.lo }),
+                hi: div_up(a.hi, if a.hi >= 0.0 { b.lo } else { b.hi }),
+            }
+        } else if proper && b.hi < 0.0 {
+            Interval {
+                lo: div_down(a.hi, if a.hi >= 0.0 { b.hi } else { b.lo }),
+                hi: div_up(a.lo, if a.lo >= 0.0 { b.lo } else { b.hi }),
+            }
+        } else {
+            a.div_general(b)
+        }
+    }
+
+    fn div_general(self, b: Interval) -> Interval {
         if let Some(s) = Interval::special2(self, b) {
             return s;
         }
@@ -109,6 +136,7 @@ impl Interval {
     }
 
     /// `1 / x`, with the domain rules of `/`.
+    #[inline]
     pub fn recip(self) -> Interval {
         Interval::point(1.0) / self
     }
@@ -116,7 +144,33 @@ impl Interval {
     /// `x^n` as `f64::powi` computes it, enclosed: even powers are tight
     /// (`[-1, 2]^2 = [0, 4]`), `x^0 = [1, 1]`, and a negative power is the
     /// reciprocal of the positive one, with the domain rules of `/`.
+    ///
+    /// Squares, the most common power by far, take a path of their own
+    /// that inlines to two products; the rest is a loop, out of line.
+    #[inline]
     pub fn powi(self, n: i32) -> Interval {
+        if n == 2 {
+            self.square()
+        } else {
+            self.powi_loop(n)
+        }
+    }
+
+    /// `x^2`, exactly as the powering loop computes it (`power(x, 2)` is
+    /// one product), without the loop.
+    #[inline]
+    fn square(self) -> Interval {
+        if let Some(s) = self.special() {
+            return s;
+        }
+        let (small, big) = self.magnitudes();
+        Interval {
+            lo: mul_down(small, small),
+            hi: mul_up(big, big),
+        }
+    }
+
+    fn powi_loop(self, n: i32) -> Interval {
         if let Some(s) = self.special() {
             return s;
         }
@@ -144,6 +198,7 @@ impl Interval {
     }
 
     /// The least and greatest `|x|` over the interval.
+    #[inline]
     pub(super) fn magnitudes(self) -> (f64, f64) {
         let big = self.lo.abs().max(self.hi.abs());
         let small = match self.side() {
@@ -155,6 +210,7 @@ impl Interval {
     }
 
     /// `sqrt` of the part of the interval in `[0, inf]`; EMPTY if none is.
+    #[inline]
     pub fn sqrt(self) -> Interval {
         if let Some(s) = self.special() {
             return s;
@@ -169,6 +225,7 @@ impl Interval {
     }
 
     /// `|x|`: exact, and tight across zero (`|[-3, 2]| = [0, 3]`).
+    #[inline]
     pub fn abs(self) -> Interval {
         if let Some(s) = self.special() {
             return s;
@@ -178,6 +235,7 @@ impl Interval {
     }
 
     /// The set of signs (-1, 0, 1) the interval's members have: exact.
+    #[inline]
     pub fn sign(self) -> Interval {
         if let Some(s) = self.special() {
             return s;
@@ -198,6 +256,7 @@ impl Interval {
     }
 
     /// The elementwise minimum: exact.
+    #[inline]
     pub fn min(self, b: Interval) -> Interval {
         if let Some(s) = Interval::special2(self, b) {
             return s;
@@ -209,6 +268,7 @@ impl Interval {
     }
 
     /// The elementwise maximum: exact.
+    #[inline]
     pub fn max(self, b: Interval) -> Interval {
         if let Some(s) = Interval::special2(self, b) {
             return s;
@@ -220,33 +280,41 @@ impl Interval {
     }
 }
 
-/// A bound on `x^n` for `x >= 0`, by the binary powering that
-/// `f64::powi` uses (compiler-rt's `__powidf2`) with every product
+/// A bound on `x^n` for `x >= 0` and `n >= 1`, by the binary powering
+/// that `f64::powi` uses (compiler-rt's `__powidf2`), with every product
 /// rounded by `mul` (down or up): by monotonicity it is also on the right
 /// side of `f64::powi(y, n)` for every `y` on the same side of `x`.
-fn power(mut x: f64, mut n: u32, mul: fn(f64, f64) -> f64) -> f64 {
-    let mut r = 1.0;
-    loop {
+/// `__powidf2` starts from `1 * x`, which is exact, so this starts from `x`.
+#[inline]
+fn power(mut x: f64, mut n: u32, mul: impl Fn(f64, f64) -> f64) -> f64 {
+    while n & 1 == 0 {
+        x = mul(x, x);
+        n >>= 1;
+    }
+    let mut r = x;
+    n >>= 1;
+    while n != 0 {
+        x = mul(x, x);
         if n & 1 == 1 {
             r = mul(r, x);
         }
         n >>= 1;
-        if n == 0 {
-            return r;
-        }
-        x = mul(x, x);
     }
+    r
 }
 
+#[inline]
 fn power_down(x: f64, n: u32) -> f64 {
     power(x, n, mul_down)
 }
 
+#[inline]
 fn power_up(x: f64, n: u32) -> f64 {
     power(x, n, mul_up)
 }
 
 /// A lower bound on `x^n` for odd `n` and any sign of `x`.
+#[inline]
 fn odd_power_down(x: f64, n: u32) -> f64 {
     if x >= 0.0 {
         power_down(x, n)

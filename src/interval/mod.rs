@@ -85,6 +85,7 @@ impl Interval {
 
     /// `[lo, hi]`; NAI if either is NaN, EMPTY if `lo > hi` or the
     /// interval holds no real (`[inf, inf]`, `[-inf, -inf]`).
+    #[inline]
     pub fn new(lo: f64, hi: f64) -> Interval {
         if lo.is_nan() || hi.is_nan() {
             Interval::NAI
@@ -96,26 +97,31 @@ impl Interval {
     }
 
     /// `[x, x]`; NAI for NaN, EMPTY for an infinity.
+    #[inline]
     pub fn point(x: f64) -> Interval {
         Interval::new(x, x)
     }
 
+    #[inline]
     pub fn is_empty(self) -> bool {
         self.lo == f64::INFINITY && self.hi == f64::NEG_INFINITY
     }
 
+    #[inline]
     pub fn is_nai(self) -> bool {
         self.lo.is_nan() || self.hi.is_nan()
     }
 
     /// Whether `x` lies in `[lo, hi]`, compared as extended reals, so an
     /// infinite end contains its infinity (a point result that overflowed).
+    #[inline]
     pub fn contains(self, x: f64) -> bool {
         self.lo <= x && x <= self.hi
     }
 
     /// Whether the interval may hold a zero of the field: true when
     /// `lo <= 0 <= hi`, and for NAI, which must keep its cell.
+    #[inline]
     pub fn may_contain_zero(self) -> bool {
         self.is_nai() || (self.lo <= 0.0 && 0.0 <= self.hi)
     }
@@ -144,6 +150,7 @@ impl Interval {
     }
 
     /// The smallest interval holding both; NAI if either is.
+    #[inline]
     pub fn hull(self, other: Interval) -> Interval {
         if self.is_nai() || other.is_nai() {
             return Interval::NAI;
@@ -156,6 +163,7 @@ impl Interval {
 
     /// The value of a unary operation on NAI or EMPTY, or `None` for a
     /// proper interval.
+    #[inline]
     fn special(self) -> Option<Interval> {
         if self.lo <= self.hi {
             None
@@ -167,6 +175,7 @@ impl Interval {
     }
 
     /// As [`Interval::special`] for two arguments: NAI wins over EMPTY.
+    #[inline]
     fn special2(a: Interval, b: Interval) -> Option<Interval> {
         if a.lo <= a.hi && b.lo <= b.hi {
             None
@@ -189,6 +198,7 @@ impl fmt::Debug for Interval {
 }
 
 impl From<f64> for Interval {
+    #[inline]
     fn from(x: f64) -> Interval {
         Interval::point(x)
     }
@@ -235,6 +245,7 @@ pub fn binary(op: BinaryOp, a: Interval, b: Interval) -> Interval {
 
 impl Neg for Interval {
     type Output = Interval;
+    #[inline]
     fn neg(self) -> Interval {
         if let Some(s) = self.special() {
             return s;
@@ -252,18 +263,21 @@ macro_rules! binary_traits {
     ($($trait:ident $method:ident => $imp:ident;)*) => {$(
         impl $trait for Interval {
             type Output = Interval;
+            #[inline]
             fn $method(self, rhs: Interval) -> Interval {
                 self.$imp(rhs)
             }
         }
         impl $trait<f64> for Interval {
             type Output = Interval;
+            #[inline]
             fn $method(self, rhs: f64) -> Interval {
                 self.$imp(Interval::point(rhs))
             }
         }
         impl $trait<Interval> for f64 {
             type Output = Interval;
+            #[inline]
             fn $method(self, rhs: Interval) -> Interval {
                 Interval::point(self).$imp(rhs)
             }

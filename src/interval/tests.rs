@@ -203,3 +203,46 @@ proptest! {
         check_all(a, b, n)?;
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+    /// Dekker's product error is the exact one, which a fused
+    /// multiply-add computes directly, wherever `round.rs` relies on it.
+    #[test]
+    fn two_product_error_is_exact(a in number(), b in number()) {
+        let p = a * b;
+        if round::splittable(a, b, p) {
+            prop_assert_eq!(round::two_product_error(a, b, p), a.mul_add(b, -p));
+        }
+    }
+
+    /// Directed products, quotients and square roots are the nearest
+    /// floats on their side: the fused multiply-add's exact residual says
+    /// which side the rounded-to-nearest result fell on.
+    #[test]
+    fn directed_rounding_is_tight(a in number(), b in number()) {
+        let p = a * b;
+        if round::splittable(a, b, p) {
+            let error = a.mul_add(b, -p);
+            prop_assert_eq!(round::mul_down(a, b), if error < 0.0 { p.next_down() } else { p });
+            prop_assert_eq!(round::mul_up(a, b), if error > 0.0 { p.next_up() } else { p });
+        }
+        let q = a / b;
+        if b != 0.0 && q.abs() >= 1e-289 && a.abs() >= 1e-289 && round::splittable(q, b, q * b) {
+            // a / b - q has the sign of (a - q b) times the sign of b.
+            let r = (-q).mul_add(b, a);
+            let above = r != 0.0 && (r < 0.0) != (b < 0.0);
+            let below = r != 0.0 && !above;
+            prop_assert_eq!(round::div_down(a, b), if above { q.next_down() } else { q });
+            prop_assert_eq!(round::div_up(a, b), if below { q.next_up() } else { q });
+        }
+        let x = a.abs();
+        if (1e-289..=1e290).contains(&x) {
+            let s = x.sqrt();
+            let r = (-s).mul_add(s, x);
+            prop_assert_eq!(round::sqrt_down(x), if r < 0.0 { s.next_down() } else { s });
+            prop_assert_eq!(round::sqrt_up(x), if r > 0.0 { s.next_up() } else { s });
+        }
+    }
+}

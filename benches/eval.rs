@@ -16,7 +16,7 @@ use imp4::eval::{IntervalEvaluator, PointEvaluator, Tape};
 use imp4::interval::Interval;
 use imp4::ir::{Scene, Surface};
 
-#[allow(dead_code)] // the gradients are not measured here
+#[allow(dead_code)] // the gradients and the conformance registry are not used here
 #[rustfmt::skip]
 #[path = "../tests/generated/shapes.rs"]
 mod shapes;

@@ -672,3 +672,114 @@ fn sign(a: f64) -> f64 {
         f64::NAN
     }
 }
+
+/// A generated surface as (name, point, interval, gradient), params as a
+/// slice, for tests/conformance.rs. Written by tests/codegen.rs, not by
+/// the generator.
+pub type Registered = (
+    &'static str,
+    fn([f64; 4], &[f64]) -> f64,
+    fn([imp4::interval::Interval; 4], &[f64]) -> imp4::interval::Interval,
+    fn([f64; 4], &[f64]) -> (f64, [f64; 4]),
+);
+
+/// Every surface above, for tests/conformance.rs. Written by
+/// tests/codegen.rs, not by the generator.
+pub const SURFACES: &[Registered] = &[
+    (
+        "hypersphere",
+        |v, p| hypersphere_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| hypersphere_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| hypersphere_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "hypersphere_sdf",
+        |v, p| hypersphere_sdf_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| hypersphere_sdf_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| hypersphere_sdf_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "hyperellipsoid",
+        |v, p| hyperellipsoid_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| hyperellipsoid_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| hyperellipsoid_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "tesseract",
+        |v, p| tesseract_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| tesseract_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| tesseract_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "superellipsoid",
+        |v, p| superellipsoid_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| superellipsoid_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| superellipsoid_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "hypercube",
+        |v, p| hypercube_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| hypercube_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| hypercube_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "duocylinder",
+        |v, p| duocylinder_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| duocylinder_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| duocylinder_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "spherinder",
+        |v, p| spherinder_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| spherinder_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| spherinder_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "cubinder",
+        |v, p| cubinder_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| cubinder_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| cubinder_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "torinder",
+        |v, p| torinder_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| torinder_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| torinder_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "spheritorus",
+        |v, p| spheritorus_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| spheritorus_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| spheritorus_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "torisphere",
+        |v, p| torisphere_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| torisphere_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| torisphere_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "tiger",
+        |v, p| tiger_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| tiger_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| tiger_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "ditorus",
+        |v, p| ditorus_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| ditorus_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| ditorus_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "csg",
+        |v, p| csg_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| csg_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| csg_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+    (
+        "morphing",
+        |v, p| morphing_point(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| morphing_interval(v[0], v[1], v[2], v[3], p[0]),
+        |v, p| morphing_gradient(v[0], v[1], v[2], v[3], p[0]),
+    ),
+];

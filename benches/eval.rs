@@ -21,6 +21,11 @@ use imp4::ir::{Scene, Surface};
 #[path = "../tests/generated/shapes.rs"]
 mod shapes;
 
+#[path = "../tests/common/rng.rs"]
+mod rng;
+
+use rng::Rng;
+
 const BATCH: usize = 1000;
 const HALF_WIDTH: f64 = 0.1;
 
@@ -28,20 +33,6 @@ fn scene() -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/shapes.imp4");
     let checked = imp4::check::check_file(&path).expect("cannot read the shapes scene");
     checked.scene.expect("the shapes scene checks")
-}
-
-/// SplitMix64, so every run measures the same inputs.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        let unit = ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * unit
-    }
 }
 
 /// [`BATCH`] points of the domain whose box of half-width [`HALF_WIDTH`]

@@ -26,6 +26,8 @@ use imp4::ir::{Context, Field, NodeId, Scene};
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
+use common::rng::Rng;
+
 #[rustfmt::skip]
 #[path = "generated/builtins.rs"]
 mod builtins;
@@ -166,21 +168,6 @@ fn same(a: f64, b: f64) -> bool {
 
 fn same_interval(a: Interval, b: Interval) -> bool {
     same(a.lo, b.lo) && same(a.hi, b.hi)
-}
-
-/// SplitMix64: a small deterministic generator, so failures reproduce.
-struct Rng(u64);
-
-impl Rng {
-    /// Uniform in [lo, hi].
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        let unit = ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * unit
-    }
 }
 
 /// One field of the suite, with its generated functions and the param

@@ -111,6 +111,29 @@ pub(super) fn add_up(a: f64, b: f64) -> f64 {
     -add_down(-a, -b)
 }
 
+/// Results at least this large are normal floats, and so is every value
+/// within an ulp of them: below it, a rounding may be subnormal.
+const NORMAL: f64 = 2.0 * f64::MIN_POSITIVE;
+
+/// 2^600 and its root, 2^300: they scale the square root of any positive
+/// float outside Dekker's range into it.
+const TWO_600: f64 = f64::from_bits((1023 + 600) << 52);
+const TWO_300: f64 = f64::from_bits((1023 + 300) << 52);
+
+/// `x` with its exponent set to 0 (magnitude in [1, 2), same sign and
+/// significand), for a normal `x`: a scaling by a power of two.
+#[inline]
+fn unit(x: f64) -> f64 {
+    const EXPONENT: u64 = 0x7ff << 52;
+    f64::from_bits((x.to_bits() & !EXPONENT) | (1023 << 52))
+}
+
+/// Whether `x` is normal, so that [`unit`] scales it exactly.
+#[inline]
+fn scalable(x: f64) -> bool {
+    x.abs() >= f64::MIN_POSITIVE
+}
+
 /// Set semantics: zero times anything, an infinity included, is zero.
 #[inline]
 pub(super) fn mul_down(a: f64, b: f64) -> f64 {
@@ -121,15 +144,38 @@ pub(super) fn mul_down(a: f64, b: f64) -> f64 {
     if p.is_infinite() {
         return lower(p);
     }
-    if !splittable(a, b, p) {
+    if splittable(a, b, p) {
+        return down_if(p, two_product_error(a, b, p) < 0.0);
+    }
+    mul_down_scaled(a, b, p)
+}
+
+/// [`mul_down`] for operands or a product outside Dekker's range: a normal
+/// product rounds as the product of the operands' [`unit`]s does. Rare,
+/// so `#[cold]` keeps it out of the way of the inlined common path.
+#[cold]
+fn mul_down_scaled(a: f64, b: f64, p: f64) -> f64 {
+    if !(p.abs() >= NORMAL && scalable(a) && scalable(b)) {
         return p.next_down();
     }
-    down_if(p, two_product_error(a, b, p) < 0.0)
+    let (a, b) = (unit(a), unit(b));
+    down_if(p, two_product_error(a, b, a * b) < 0.0)
 }
 
 #[inline]
 pub(super) fn mul_up(a: f64, b: f64) -> f64 {
     -mul_down(-a, b)
+}
+
+/// Whether `q`, the quotient `a / b` rounded to nearest, lies above the
+/// exact one, for `q` and `q * b` splittable. For such a q, `a - q b` is a
+/// float, and `a - q * b` and the subtraction of the product's error are
+/// exact; `a / b - q = (a - q b) / b`.
+#[inline]
+fn quotient_above(a: f64, b: f64, q: f64) -> bool {
+    let p = q * b;
+    let r = (a - p) - two_product_error(q, b, p);
+    r != 0.0 && (r < 0.0) != (b < 0.0)
 }
 
 /// `a / b` for `b != 0`; `a / inf` is the limit 0.
@@ -142,14 +188,21 @@ pub(super) fn div_down(a: f64, b: f64) -> f64 {
     if a == 0.0 || b.is_infinite() {
         return q;
     }
-    let p = q * b;
-    if q.abs() < TINY || a.abs() < TINY || !splittable(q, b, p) {
+    if q.abs() >= TINY && a.abs() >= TINY && splittable(q, b, q * b) {
+        return down_if(q, quotient_above(a, b, q));
+    }
+    div_down_scaled(a, b, q)
+}
+
+/// [`div_down`] outside Dekker's range: a normal quotient rounds as the
+/// quotient of the operands' [`unit`]s does. Rare, hence `#[cold]`.
+#[cold]
+fn div_down_scaled(a: f64, b: f64, q: f64) -> f64 {
+    if !(q.abs() >= NORMAL && scalable(a) && scalable(b)) {
         return q.next_down();
     }
-    // For a rounded-to-nearest q, `a - q b` is a float, and `a - p` and
-    // the subtraction of the product's error are exact; a / b - q = r / b.
-    let r = (a - p) - two_product_error(q, b, p);
-    down_if(q, r != 0.0 && (r < 0.0) != (b < 0.0))
+    let (a, b) = (unit(a), unit(b));
+    down_if(q, quotient_above(a, b, a / b))
 }
 
 #[inline]
@@ -157,11 +210,20 @@ pub(super) fn div_up(a: f64, b: f64) -> f64 {
     -div_down(-a, b)
 }
 
-/// `x - s^2` exactly, for `s = sqrt(x)` correctly rounded and `TINY <= x <= HUGE`
-/// (so `s` and `s^2` are splittable):
-/// it has the sign of `sqrt(x) - s`.
+/// A float with the sign of `sqrt(x) - s`, for `s = sqrt(x)` correctly
+/// rounded and `x` positive and finite: `x - s^2`, exact, after scaling
+/// `x` by an even power of two (and `s` by its root) into Dekker's range.
+/// The scaled `s` is the rounded root of the scaled `x`, as both roots
+/// are normal (the root of the least subnormal is about 1e-162).
 #[inline]
 fn sqrt_residual(x: f64, s: f64) -> f64 {
+    let (x, s) = if x > HUGE {
+        (x / TWO_600, s / TWO_300)
+    } else if x < TINY {
+        (x * TWO_600, s * TWO_300)
+    } else {
+        (x, s)
+    };
     let p = s * s;
     (x - p) - two_product_error(s, s, p)
 }
@@ -173,12 +235,6 @@ pub(super) fn sqrt_down(x: f64) -> f64 {
     if x == 0.0 || x.is_infinite() {
         return s;
     }
-    if x < TINY {
-        return s.next_down().max(0.0);
-    }
-    if x > HUGE {
-        return s.next_down();
-    }
     down_if(s, sqrt_residual(x, s) < 0.0)
 }
 
@@ -187,9 +243,6 @@ pub(super) fn sqrt_up(x: f64) -> f64 {
     let s = x.sqrt();
     if x == 0.0 || x.is_infinite() {
         return s;
-    }
-    if !(TINY..=HUGE).contains(&x) {
-        return s.next_up();
     }
     up_if(s, sqrt_residual(x, s) > 0.0)
 }

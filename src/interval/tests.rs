@@ -12,6 +12,11 @@ fn iv(lo: f64, hi: f64) -> Interval {
 #[test]
 fn tight_regressions() {
     assert_eq!(iv(-1.0, 2.0).powi(2), iv(0.0, 4.0));
+    // Exact beyond Dekker's range too, by scaling.
+    assert_eq!(iv(1e300, 1e300) * iv(0.5, 0.5), iv(5e299, 5e299));
+    assert_eq!(iv(1e300, 1e300) / iv(2.0, 2.0), iv(5e299, 5e299));
+    let (tiny, root) = (2f64.powi(-1000), 2f64.powi(-500));
+    assert_eq!(iv(tiny, tiny).sqrt(), iv(root, root));
     assert_eq!(iv(1.0, 2.0) + iv(3.0, 4.0), iv(4.0, 6.0));
     assert_eq!(iv(1.0, 2.0) * iv(3.0, 4.0), iv(3.0, 8.0));
     assert_eq!(iv(-3.0, 2.0).abs(), iv(0.0, 3.0));
@@ -218,18 +223,21 @@ proptest! {
     }
 
     /// Directed products, quotients and square roots are the nearest
-    /// floats on their side: the fused multiply-add's exact residual says
-    /// which side the rounded-to-nearest result fell on.
+    /// floats on their side, inside Dekker's range or scaled into it: the
+    /// fused multiply-add's exact residual says which side the
+    /// rounded-to-nearest result fell on (exact while the residual cannot
+    /// underflow, hence the bounds of 1e-289).
     #[test]
     fn directed_rounding_is_tight(a in number(), b in number()) {
+        let normal = |x: f64| x.abs() >= f64::MIN_POSITIVE;
         let p = a * b;
-        if round::splittable(a, b, p) {
+        if p.is_finite() && p.abs() >= 1e-289 && normal(a) && normal(b) {
             let error = a.mul_add(b, -p);
             prop_assert_eq!(round::mul_down(a, b), if error < 0.0 { p.next_down() } else { p });
             prop_assert_eq!(round::mul_up(a, b), if error > 0.0 { p.next_up() } else { p });
         }
         let q = a / b;
-        if b != 0.0 && q.abs() >= 1e-289 && a.abs() >= 1e-289 && round::splittable(q, b, q * b) {
+        if q.is_finite() && q.abs() >= 1e-289 && a.abs() >= 1e-289 && normal(b) {
             // a / b - q has the sign of (a - q b) times the sign of b.
             let r = (-q).mul_add(b, a);
             let above = r != 0.0 && (r < 0.0) != (b < 0.0);
@@ -238,7 +246,7 @@ proptest! {
             prop_assert_eq!(round::div_up(a, b), if below { q.next_up() } else { q });
         }
         let x = a.abs();
-        if (1e-289..=1e290).contains(&x) {
+        if x >= 1e-289 {
             let s = x.sqrt();
             let r = (-s).mul_add(s, x);
             prop_assert_eq!(round::sqrt_down(x), if r < 0.0 { s.next_down() } else { s });

@@ -147,19 +147,20 @@ pub(super) fn mul_down(a: f64, b: f64) -> f64 {
     if splittable(a, b, p) {
         return down_if(p, two_product_error(a, b, p) < 0.0);
     }
-    mul_down_scaled(a, b, p)
+    down_scaled(a, b, p, |a, b| two_product_error(a, b, a * b) < 0.0)
 }
 
-/// [`mul_down`] for operands or a product outside Dekker's range: a normal
-/// product rounds as the product of the operands' [`unit`]s does. Rare,
-/// so `#[cold]` keeps it out of the way of the inlined common path.
+/// The lower bound on a product or quotient `r` of `a` and `b` outside
+/// Dekker's range: a normal `r` rounds as the same operation on the
+/// operands' [`unit`]s does, so `above` (whether that rounded result lies
+/// above the exact one) decides the step. Rare, so `#[cold]` keeps it out
+/// of the way of the inlined common path.
 #[cold]
-fn mul_down_scaled(a: f64, b: f64, p: f64) -> f64 {
-    if !(p.abs() >= NORMAL && scalable(a) && scalable(b)) {
-        return p.next_down();
+fn down_scaled(a: f64, b: f64, r: f64, above: fn(f64, f64) -> bool) -> f64 {
+    if !(r.abs() >= NORMAL && scalable(a) && scalable(b)) {
+        return r.next_down();
     }
-    let (a, b) = (unit(a), unit(b));
-    down_if(p, two_product_error(a, b, a * b) < 0.0)
+    down_if(r, above(unit(a), unit(b)))
 }
 
 #[inline]
@@ -191,18 +192,7 @@ pub(super) fn div_down(a: f64, b: f64) -> f64 {
     if q.abs() >= TINY && a.abs() >= TINY && splittable(q, b, q * b) {
         return down_if(q, quotient_above(a, b, q));
     }
-    div_down_scaled(a, b, q)
-}
-
-/// [`div_down`] outside Dekker's range: a normal quotient rounds as the
-/// quotient of the operands' [`unit`]s does. Rare, hence `#[cold]`.
-#[cold]
-fn div_down_scaled(a: f64, b: f64, q: f64) -> f64 {
-    if !(q.abs() >= NORMAL && scalable(a) && scalable(b)) {
-        return q.next_down();
-    }
-    let (a, b) = (unit(a), unit(b));
-    down_if(q, quotient_above(a, b, a / b))
+    down_scaled(a, b, q, |a, b| quotient_above(a, b, a / b))
 }
 
 #[inline]

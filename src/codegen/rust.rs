@@ -609,27 +609,8 @@ fn infix(op: BinaryOp) -> Option<(&'static str, Prec)> {
 
 /// The method of both `f64` and `Interval` that computes `op`.
 fn method(op: UnaryOp) -> &'static str {
-    match op {
-        UnaryOp::Neg => "neg",
-        UnaryOp::Abs => "abs",
-        UnaryOp::Sqrt => "sqrt",
-        UnaryOp::Cbrt => "cbrt",
-        UnaryOp::Exp => "exp",
-        UnaryOp::Ln => "ln",
-        UnaryOp::Sin => "sin",
-        UnaryOp::Cos => "cos",
-        UnaryOp::Tan => "tan",
-        UnaryOp::Asin => "asin",
-        UnaryOp::Acos => "acos",
-        UnaryOp::Atan => "atan",
-        UnaryOp::Sinh => "sinh",
-        UnaryOp::Cosh => "cosh",
-        UnaryOp::Tanh => "tanh",
-        UnaryOp::Asinh => "asinh",
-        UnaryOp::Acosh => "acosh",
-        UnaryOp::Atanh => "atanh",
-        UnaryOp::Sign => "sign",
-    }
+    // The language's names are those of the f64 and Interval methods.
+    op.name()
 }
 
 /// `c` as Rust source that reads back to the same bits, and its binding

@@ -336,8 +336,11 @@ fn first_root(index: u32, ray: Ray, limit: f32) -> f32 {
     var view = view_cell(slabs, corner, side, coords, child_mask(cell), dir_mask);
     var entered = vec2<u32>(0u);
     var next = 0u;
+    // One cell view per iteration at most, made after the branches: SIMD
+    // lanes that ascend and lanes that descend then share it.
     loop {
         let remaining = view.candidates & (0xffffu << next);
+        var moved = false;
         if remaining == 0u {
             if level == 0u {
                 break;
@@ -346,36 +349,38 @@ fn first_root(index: u32, ray: Ray, limit: f32) -> f32 {
             cell = parent(cell);
             coords = coords >> vec4<u32>(1u);
             side *= 2.0;
-            view = view_cell(slabs, corner, side, coords, child_mask(cell), dir_mask);
             next = entered_at(entered, level) + 1u;
-            continue;
-        }
-        let position = countTrailingZeros(remaining);
-        next = position + 1u;
-        let c = position ^ dir_mask;
-        let upper = (vec4<u32>(c) & vec4<u32>(1u, 2u, 4u, 8u)) != vec4<u32>(0u);
-        let range = slab_range(slabs, select(view.at_lo, view.at_mid, upper),
-                               select(view.at_mid, view.at_hi, upper));
-        if range.x > range.y {
-            continue;
-        }
-        if range.x >= limit {
-            return NO_ROOT;
-        }
-        if level + 1u == surface.tree_depth {
-            scan_leaf(&scan, range.x, range.y);
-            if scan.done {
-                return scan.root;
-            }
+            moved = true;
         } else {
-            entered = with_entered(entered, level, position);
-            level += 1u;
-            let mask = child_mask(cell);
-            cell = first_child(cell) + countOneBits(mask & ((1u << c) - 1u));
-            coords = 2u * coords + select(vec4<u32>(0u), vec4<u32>(1u), upper);
-            side *= 0.5;
+            let position = countTrailingZeros(remaining);
+            next = position + 1u;
+            let c = position ^ dir_mask;
+            let upper = (vec4<u32>(c) & vec4<u32>(1u, 2u, 4u, 8u)) != vec4<u32>(0u);
+            let range = slab_range(slabs, select(view.at_lo, view.at_mid, upper),
+                                   select(view.at_mid, view.at_hi, upper));
+            if range.x <= range.y {
+                if range.x >= limit {
+                    return NO_ROOT;
+                }
+                if level + 1u == surface.tree_depth {
+                    scan_leaf(&scan, range.x, range.y);
+                    if scan.done {
+                        return scan.root;
+                    }
+                } else {
+                    entered = with_entered(entered, level, position);
+                    level += 1u;
+                    let mask = child_mask(cell);
+                    cell = first_child(cell) + countOneBits(mask & ((1u << c) - 1u));
+                    coords = 2u * coords + select(vec4<u32>(0u), vec4<u32>(1u), upper);
+                    side *= 0.5;
+                    next = 0u;
+                    moved = true;
+                }
+            }
+        }
+        if moved {
             view = view_cell(slabs, corner, side, coords, child_mask(cell), dir_mask);
-            next = 0u;
         }
     }
     return NO_ROOT;
@@ -471,10 +476,15 @@ fn trace_pixel(i: u32, j: u32) -> vec4<f32> {
     return vec4<f32>(highlight(shaded, dot(n, ray.dir), distance, band), best_t);
 }
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= tile.size.x || id.y >= tile.size.y {
+// An 8 x 8 block of pixels per workgroup, numbered so that each run of 8
+// invocations (one SIMD batch on an 8-wide CPU driver, a quarter of a warp)
+// is a 4 x 2 block: nearby rays walk nearly the same cells.
+@compute @workgroup_size(64)
+fn main(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_index) l: u32) {
+    let x = group.x * 8u + ((l & 3u) | ((l >> 1u) & 4u));
+    let y = group.y * 8u + (((l >> 2u) & 1u) | ((l >> 3u) & 6u));
+    if x >= tile.size.x || y >= tile.size.y {
         return;
     }
-    pixels[id.y * tile.size.x + id.x] = trace_pixel(tile.origin.x + id.x, tile.origin.y + id.y);
+    pixels[y * tile.size.x + x] = trace_pixel(tile.origin.x + x, tile.origin.y + y);
 }

@@ -28,7 +28,9 @@ use std::time::{Duration, Instant};
 use glam::{DVec3, DVec4};
 
 use super::{Picture, Renderer};
-use crate::codegen::wgsl::{emit_wgsl, validate, InvalidShader, ENTRY_POINT, WORKGROUP_SIDE};
+use crate::codegen::wgsl::{
+    emit_wgsl, light_slots, param_slots, validate, InvalidShader, ENTRY_POINT, WORKGROUP_SIDE,
+};
 use crate::ir::{Light, Scene};
 use crate::tree16::Tree16;
 
@@ -48,6 +50,8 @@ pub enum GpuError {
     InvalidShader(InvalidShader),
     /// The trees need more storage than one buffer binding may hold.
     TreeTooLarge { bytes: u64, limit: u64 },
+    /// The surfaces do not fit in one uniform buffer.
+    TooManySurfaces { surfaces: usize, limit: usize },
     /// An error the device reported while building or running.
     Runtime(String),
 }
@@ -66,6 +70,11 @@ impl std::fmt::Display for GpuError {
                 f,
                 "the 16-trees need {bytes} bytes on the GPU, more than its limit of {limit} \
                  for one buffer: lower `tree_depth` (or pass --tree-depth), or use --backend cpu"
+            ),
+            GpuError::TooManySurfaces { surfaces, limit } => write!(
+                f,
+                "the scene has {surfaces} surfaces, and the GPU backend takes at most {limit} \
+                 on this GPU: use --backend cpu"
             ),
             GpuError::Runtime(message) => write!(f, "the GPU reported an error: {message}"),
         }
@@ -221,26 +230,29 @@ impl GpuRenderer {
             })
         };
         let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
-        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
         let struct_size = |name: &str| u64::from(StructBytes::new(&module, name).size());
         let output_size = u64::from(TILE_SIDE * TILE_SIDE) * PIXEL_BYTES;
+        let surfaces_size = struct_size("Surface") * scene.surfaces.len() as u64;
+        let limit = u64::from(gpu.device.limits().max_uniform_buffer_binding_size);
+        if surfaces_size > limit {
+            return Err(GpuError::TooManySurfaces {
+                surfaces: scene.surfaces.len(),
+                limit: (limit / struct_size("Surface")) as usize,
+            });
+        }
         let renderer = GpuRenderer {
             frame: buffer("frame", struct_size("Frame"), uniform),
             tile: buffer("tile", struct_size("Tile"), uniform),
             params: buffer(
                 "params",
-                16 * crate::codegen::wgsl::param_slots(scene.params.len()) as u64,
+                16 * param_slots(scene.params.len()) as u64,
                 uniform,
             ),
-            surfaces: buffer(
-                "surfaces",
-                struct_size("Surface") * scene.surfaces.len() as u64,
-                storage,
-            ),
+            surfaces: buffer("surfaces", surfaces_size, uniform),
             lights: buffer(
                 "lights",
-                struct_size("Light") * scene.lights.len().max(1) as u64,
-                storage,
+                struct_size("Light") * light_slots(scene.lights.len()) as u64,
+                uniform,
             ),
             cells: None,
             output: buffer(
@@ -536,8 +548,8 @@ impl GpuRenderer {
     }
 }
 
-/// The bindings of raycast.wgsl, in its order: the frame, tile and params
-/// uniforms, the surfaces, lights and cells (read-only storage) and the
+/// The bindings of raycast.wgsl, in its order: the frame, tile, params,
+/// surfaces and lights uniforms, the cells (read-only storage) and the
 /// pixels (read-write storage). Explicit, because a layout derived from
 /// the shader would drop the params of a scene without any.
 fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
@@ -545,8 +557,8 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
         wgpu::BufferBindingType::Uniform,
         wgpu::BufferBindingType::Uniform,
         wgpu::BufferBindingType::Uniform,
-        wgpu::BufferBindingType::Storage { read_only: true },
-        wgpu::BufferBindingType::Storage { read_only: true },
+        wgpu::BufferBindingType::Uniform,
+        wgpu::BufferBindingType::Uniform,
         wgpu::BufferBindingType::Storage { read_only: true },
         wgpu::BufferBindingType::Storage { read_only: false },
     ];

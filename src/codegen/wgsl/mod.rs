@@ -11,9 +11,10 @@
 //! `field_gradient`, and the constants the fixed part sizes itself by.
 //!
 //! Invariants:
-//! - Only the fields are compiled in. Params, camera, materials, lights
-//!   and trees are read from buffers, so changing any of them needs no new
-//!   shader; params are read from the `params` uniform, four to a slot.
+//! - Only the fields and the number of surfaces and lights are compiled
+//!   in. Params, camera, rotations, materials and lights are read from
+//!   uniform buffers and the trees from a storage buffer, so changing any
+//!   of them needs no new shader; params sit four to a `vec4` slot.
 //! - One `let` per node used more than once (the DAG, not a tree); a node
 //!   used once is inlined, with the parentheses WGSL's precedence needs,
 //!   unless the line would pass [`MAX_EXPR_LEN`].
@@ -71,6 +72,7 @@ pub fn emit_scene_part(scene: &Scene, source: Option<&Path>) -> String {
     w.line("");
     let counts = [
         ("SURFACE_COUNT", scene.surfaces.len()),
+        ("LIGHT_SLOTS", light_slots(scene.lights.len())),
         ("PARAM_SLOTS", param_slots(scene.params.len())),
         ("MAX_TREE_DEPTH", MAX_TREE_DEPTH as usize),
     ];
@@ -167,6 +169,12 @@ pub fn emit_scene_part(scene: &Scene, source: Option<&Path>) -> String {
 /// WGSL array cannot be empty.
 pub fn param_slots(count: usize) -> usize {
     count.div_ceil(4).max(1)
+}
+
+/// The `Light` slots of the lights uniform: at least one, since a WGSL
+/// array cannot be empty (`frame.light_count` says how many are lights).
+pub fn light_slots(count: usize) -> usize {
+    count.max(1)
 }
 
 /// A generated shader that naga rejects: a bug in imp4, never the user's.

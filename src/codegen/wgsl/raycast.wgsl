@@ -3,7 +3,7 @@
 // renderer (src/render/mod.rs and src/render/cpu.rs), in f32.
 //
 // The generator (src/codegen/wgsl/mod.rs) puts in front of this file what
-// depends on the scene: the constants SURFACE_COUNT, PARAM_SLOTS,
+// depends on the scene: the constants SURFACE_COUNT, LIGHT_SLOTS, PARAM_SLOTS,
 // SILHOUETTE_COS, BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE and
 // MAX_TREE_DEPTH, and the functions
 // `field_value(surface, p)` and `field_gradient(surface, p)`, which read the
@@ -63,8 +63,8 @@ struct Light {
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<uniform> tile: Tile;
 @group(0) @binding(2) var<uniform> params: array<vec4<f32>, PARAM_SLOTS>;
-@group(0) @binding(3) var<storage, read> surfaces: array<Surface, SURFACE_COUNT>;
-@group(0) @binding(4) var<storage, read> lights: array<Light>;
+@group(0) @binding(3) var<uniform> surfaces: array<Surface, SURFACE_COUNT>;
+@group(0) @binding(4) var<uniform> lights: array<Light, LIGHT_SLOTS>;
 // Every surface's 16-tree, level after level, three words a cell: the
 // index of its first kept child, the mask of its kept children (bit c is
 // child c, whose bit a says "upper half along axis a"; kept children are

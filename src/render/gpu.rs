@@ -233,7 +233,7 @@ impl GpuRenderer {
         let struct_size = |name: &str| u64::from(StructBytes::new(&module, name).size());
         let output_size = u64::from(TILE_SIDE * TILE_SIDE) * PIXEL_BYTES;
         let surfaces_size = struct_size("Surface") * scene.surfaces.len() as u64;
-        let limit = u64::from(gpu.device.limits().max_uniform_buffer_binding_size);
+        let limit = gpu.device.limits().max_uniform_buffer_binding_size;
         if surfaces_size > limit {
             return Err(GpuError::TooManySurfaces {
                 surfaces: scene.surfaces.len(),

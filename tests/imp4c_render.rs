@@ -156,6 +156,47 @@ fn without_an_adapter_gpu_fails_and_auto_falls_back_to_the_cpu() {
 }
 
 #[test]
+fn a_field_too_large_for_a_shader_renders_on_the_cpu() {
+    let dir = tempfile::tempdir().unwrap();
+    // 60 functions of 20 distinct terms: about 12,000 nodes with the gradient.
+    let mut text = String::new();
+    for j in 0..60 {
+        let terms: Vec<String> = (1..=20)
+            .map(|k| format!("sin(p.x * {k}.5 + p.y * {j}.1) * cos(p.z * {k}.25 - p.w)"))
+            .collect();
+        text += &format!("fn g{j}(p: vec4) -> float {{ {} }}\n", terms.join(" + "));
+    }
+    let sum: Vec<String> = (0..60).map(|j| format!("g{j}(p)")).collect();
+    text += &format!(
+        "surface big {{ f(p) = p.x * p.x + p.y * p.y + p.z * p.z + p.w * p.w - 1 + 0.0001 * ({}); \
+         domain = box(-2, 2); }}
+camera {{ from = (0, 0, 0, 4); to = (0, 0, 0, 0); }}
+light directional {{ direction = (0, 0, 0, -1); }}
+render {{ width = 16; height = 12; tree_depth = 2; }}\n",
+        sum.join(" + ")
+    );
+    let scene = dir.path().join("big.imp4");
+    std::fs::write(&scene, text).unwrap();
+    let scene = scene.to_str().unwrap();
+
+    let gpu = imp4c(&[scene, "--backend", "gpu"], dir.path());
+    assert_eq!(gpu.status.code(), Some(2));
+    assert!(
+        stderr(&gpu).contains("more than the GPU backend compiles"),
+        "{}",
+        stderr(&gpu)
+    );
+    let auto = imp4c(&[scene], dir.path());
+    assert!(auto.status.success(), "{}", stderr(&auto));
+    assert!(
+        stderr(&auto).contains("rendering on the CPU"),
+        "{}",
+        stderr(&auto)
+    );
+    assert!(dir.path().join("big.png").exists());
+}
+
+#[test]
 fn gpu_and_cpu_write_the_same_depth_map() {
     let dir = tempfile::tempdir().unwrap();
     let scene = example("hypersphere.imp4");

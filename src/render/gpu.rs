@@ -29,7 +29,8 @@ use glam::{DVec3, DVec4};
 
 use super::{Picture, Renderer};
 use crate::codegen::wgsl::{
-    emit_wgsl, light_slots, param_slots, validate, InvalidShader, ENTRY_POINT, WORKGROUP_SIDE,
+    emit_wgsl, light_slots, param_slots, shader_nodes, validate, InvalidShader, ENTRY_POINT,
+    MAX_SHADER_NODES, WORKGROUP_SIDE,
 };
 use crate::ir::{Light, Scene};
 use crate::tree16::Tree16;
@@ -50,6 +51,8 @@ pub enum GpuError {
     InvalidShader(InvalidShader),
     /// The trees need more storage than one buffer binding may hold.
     TreeTooLarge { bytes: u64, limit: u64 },
+    /// The fields are too large to compile into a shader in reasonable time.
+    FieldTooLarge { nodes: usize },
     /// The surfaces do not fit in one uniform buffer.
     TooManySurfaces { surfaces: usize, limit: usize },
     /// An error the device reported while building or running.
@@ -70,6 +73,11 @@ impl std::fmt::Display for GpuError {
                 f,
                 "the 16-trees need {bytes} bytes on the GPU, more than its limit of {limit} \
                  for one buffer: lower `tree_depth` (or pass --tree-depth), or use --backend cpu"
+            ),
+            GpuError::FieldTooLarge { nodes } => write!(
+                f,
+                "the fields and their gradients have {nodes} nodes, more than the GPU backend \
+                 compiles ({MAX_SHADER_NODES}): use --backend cpu"
             ),
             GpuError::TooManySurfaces { surfaces, limit } => write!(
                 f,
@@ -198,6 +206,10 @@ impl GpuRenderer {
     /// Generates, validates and compiles the scene's shader on `gpu`.
     pub fn new(gpu: Gpu, scene: &Scene) -> Result<GpuRenderer, GpuError> {
         let start = Instant::now();
+        let nodes = shader_nodes(scene);
+        if nodes > MAX_SHADER_NODES {
+            return Err(GpuError::FieldTooLarge { nodes });
+        }
         let source = emit_wgsl(scene, None);
         let (module, _) = validate(&source).map_err(GpuError::InvalidShader)?;
         let (layout, pipeline) = gpu.scoped(|device| {

@@ -165,6 +165,28 @@ pub fn emit_scene_part(scene: &Scene, source: Option<&Path>) -> String {
     w.finish()
 }
 
+/// The most DAG nodes (each surface's F and gradient together) the GPU
+/// backend compiles. Drivers compile a shader's functions as one piece of
+/// straight-line code, in time that grows faster than its length: lavapipe
+/// took 32 s for 12,440 nodes (the examples have at most 116). A scene
+/// beyond this renders on the CPU.
+pub const MAX_SHADER_NODES: usize = 4096;
+
+/// The DAG nodes the shader of `scene` computes: for each surface, the
+/// nodes of F and its gradient.
+pub fn shader_nodes(scene: &Scene) -> usize {
+    scene
+        .surfaces
+        .iter()
+        .map(|surface| {
+            let mut context = surface.field.context.clone();
+            let mut roots = gradient(&mut context, surface.field.root).to_vec();
+            roots.push(surface.field.root);
+            context.reachable_from(&roots).len()
+        })
+        .sum()
+}
+
 /// The `vec4<f32>` slots that hold `count` params: at least one, since a
 /// WGSL array cannot be empty.
 pub fn param_slots(count: usize) -> usize {

@@ -6,7 +6,7 @@
 mod common;
 
 use imp4::ir::Scene;
-use imp4::render::gpu::GpuRenderer;
+use imp4::render::gpu::{tile_side, GpuRenderer, TILE_SAMPLE_BUDGET, TILE_SIDE};
 use imp4::render::image::srgb8;
 use imp4::render::{Overrides, Picture, Renderer};
 
@@ -130,8 +130,17 @@ fn images_of_several_tiles_are_stitched_in_place() {
         ..Overrides::default()
     };
     let renderer = Renderer::new(&scene, scene.default_params(), overrides).unwrap();
-    assert_eq!(GpuRenderer::tile_count(300, 270), 4);
+    assert_eq!(GpuRenderer::tile_count(&renderer), 4);
     let mut backend = GpuRenderer::new(gpu, &scene).unwrap();
     let picture = backend.render(&renderer, &|| ()).unwrap();
     assert_parity("300x270", &picture, &renderer.render_cpu(&|| ()).0);
+}
+
+#[test]
+fn many_samples_make_small_tiles() {
+    assert_eq!(tile_side(96), TILE_SIDE);
+    assert_eq!(tile_side(1), TILE_SIDE);
+    assert_eq!(tile_side(100_000), 8);
+    let side = tile_side(1000);
+    assert!(side % 8 == 0 && u64::from(side * side) * 1000 <= TILE_SAMPLE_BUDGET);
 }

@@ -180,10 +180,7 @@ fn render_on_gpu(scene: &Scene, renderer: &Renderer, verbose: bool) -> Result<Pi
     }
     let mut backend = GpuRenderer::new(gpu, scene)?;
     let (width, height) = renderer.size();
-    let tiles = progress_bar(
-        Some(GpuRenderer::tile_count(width, height)),
-        "rendering tiles",
-    );
+    let tiles = progress_bar(Some(GpuRenderer::tile_count(renderer)), "rendering tiles");
     let picture = backend.render(renderer, &|| tiles.inc(1))?;
     tiles.finish_and_clear();
     if verbose {

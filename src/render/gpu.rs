@@ -18,9 +18,9 @@
 //!   handler and returned, never raised as panics inside wgpu.
 //! - Host-side buffer layouts are read from the validated naga module
 //!   ([`StructBytes`]), so the Rust side cannot drift from the WGSL structs.
-//! - An image is cast in tiles of at most [`TILE_SIDE`]² pixels, one
-//!   submission each, so that no dispatch runs long enough for a GPU
-//!   watchdog to kill it.
+//! - An image is cast in tiles of at most [`TILE_SIDE`]² pixels, fewer
+//!   for scenes with many samples ([`tile_side`]), one submission each, so
+//!   that no dispatch runs long enough for a GPU watchdog to kill it.
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -37,6 +37,18 @@ use crate::tree16::Tree16;
 
 /// The largest tile side, in pixels.
 pub const TILE_SIDE: u32 = 256;
+
+/// Samples one tile may take (pixels times `samples`): 256 x 256 pixels at
+/// 96 samples. Scenes with more samples get smaller tiles, so that a
+/// dispatch's work stays bounded whatever the scene asks for.
+pub const TILE_SAMPLE_BUDGET: u64 = 256 * 256 * 96;
+
+/// The tile side for `samples` per ray: [`TILE_SIDE`] or less, a multiple
+/// of the workgroup's side, at least one workgroup.
+pub fn tile_side(samples: u32) -> u32 {
+    let side = (TILE_SAMPLE_BUDGET as f64 / f64::from(samples.max(1))).sqrt() as u32;
+    (side / WORKGROUP_SIDE * WORKGROUP_SIDE).clamp(WORKGROUP_SIDE, TILE_SIDE)
+}
 
 /// Bytes per pixel of the output: a `vec4<f32>` of colour and depth.
 const PIXEL_BYTES: u64 = 16;
@@ -330,12 +342,10 @@ impl GpuRenderer {
             color: vec![DVec3::ZERO; (width * height) as usize],
             depth: vec![f64::INFINITY; (width * height) as usize],
         };
-        for tile_y in (0..height).step_by(TILE_SIDE as usize) {
-            for tile_x in (0..width).step_by(TILE_SIDE as usize) {
-                let size = (
-                    TILE_SIDE.min(width - tile_x),
-                    TILE_SIDE.min(height - tile_y),
-                );
+        let side = tile_side(renderer.prepared().settings.samples);
+        for tile_y in (0..height).step_by(side as usize) {
+            for tile_x in (0..width).step_by(side as usize) {
+                let size = (side.min(width - tile_x), side.min(height - tile_y));
                 let pixels = self.cast_tile((tile_x, tile_y), size)?;
                 for (row, chunk) in pixels.chunks_exact(size.0 as usize).enumerate() {
                     let first = ((tile_y + row as u32) * width + tile_x) as usize;
@@ -359,9 +369,11 @@ impl GpuRenderer {
         Ok(picture)
     }
 
-    /// The number of tiles a `width` x `height` image is cast in.
-    pub fn tile_count(width: u32, height: u32) -> u64 {
-        u64::from(width.div_ceil(TILE_SIDE)) * u64::from(height.div_ceil(TILE_SIDE))
+    /// The number of tiles `renderer`'s image is cast in.
+    pub fn tile_count(renderer: &Renderer) -> u64 {
+        let (width, height) = renderer.size();
+        let side = tile_side(renderer.prepared().settings.samples);
+        u64::from(width.div_ceil(side)) * u64::from(height.div_ceil(side))
     }
 
     /// Uploads every surface's tree and the surfaces that point into it.

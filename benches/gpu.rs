@@ -10,7 +10,7 @@ mod common;
 
 use imp4::check::check_file;
 use imp4::render::gpu::{Gpu, GpuRenderer};
-use imp4::render::image::srgb8;
+use imp4::render::image::pixels_within;
 use imp4::render::{Overrides, Renderer};
 
 /// Steady GPU frames and CPU frames timed per scene; the best is reported.
@@ -67,12 +67,7 @@ fn main() {
             gpu_picture = backend.render(&renderer, &|| ()).unwrap()
         });
 
-        let (a, b) = (srgb8(&gpu_picture), srgb8(&cpu_picture.unwrap()));
-        let close = a
-            .chunks_exact(3)
-            .zip(b.chunks_exact(3))
-            .filter(|(p, q)| p.iter().zip(*q).all(|(x, y)| x.abs_diff(*y) <= 2))
-            .count();
+        let close = pixels_within(&gpu_picture, &cpu_picture.unwrap(), 2);
         println!(
             "| {} | {} | {:.2} s | {:.3} s | {:.3} s | {:.3} s | {:.3} s | {:.2}x | {:.2}% |",
             path.file_stem().unwrap().to_string_lossy(),
@@ -83,7 +78,7 @@ fn main() {
             first.as_secs_f64(),
             steady.as_secs_f64(),
             cpu.as_secs_f64() / steady.as_secs_f64(),
-            100.0 * close as f64 / (a.len() / 3) as f64,
+            100.0 * close as f64 / gpu_picture.color.len() as f64,
         );
         gpu = backend.into_gpu();
     }

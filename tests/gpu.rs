@@ -7,7 +7,7 @@ mod common;
 
 use imp4::ir::Scene;
 use imp4::render::gpu::{tile_side, GpuRenderer, TILE_SAMPLE_BUDGET, TILE_SIDE};
-use imp4::render::image::srgb8;
+use imp4::render::image::pixels_within;
 use imp4::render::{Overrides, Picture, Renderer};
 
 use common::{check_relative, gpu_or_skip, imp4_files};
@@ -22,13 +22,8 @@ fn load(relative: &str) -> Scene {
 /// channel, and depths within 1e-3 relative where both backends hit.
 fn assert_parity(what: &str, gpu: &Picture, cpu: &Picture) {
     assert_eq!((gpu.width, gpu.height), (cpu.width, cpu.height));
-    let (a, b) = (srgb8(gpu), srgb8(cpu));
-    let pixels = a.len() / 3;
-    let close = a
-        .chunks_exact(3)
-        .zip(b.chunks_exact(3))
-        .filter(|(p, q)| p.iter().zip(*q).all(|(x, y)| x.abs_diff(*y) <= 2))
-        .count();
+    let pixels = gpu.color.len();
+    let close = pixels_within(gpu, cpu, 2);
     assert!(
         close * 100 >= pixels * 99,
         "{what}: only {close} of {pixels} pixels within 2/255"
@@ -142,5 +137,5 @@ fn many_samples_make_small_tiles() {
     assert_eq!(tile_side(1), TILE_SIDE);
     assert_eq!(tile_side(100_000), 8);
     let side = tile_side(1000);
-    assert!(side % 8 == 0 && u64::from(side * side) * 1000 <= TILE_SAMPLE_BUDGET);
+    assert!(side.is_multiple_of(8) && u64::from(side * side) * 1000 <= TILE_SAMPLE_BUDGET);
 }

@@ -45,6 +45,17 @@ pub fn srgb8(picture: &Picture) -> Vec<u8> {
         .collect()
 }
 
+/// How many pixels of two same-sized pictures are within `tolerance` of
+/// each other on every channel of their 8-bit sRGB encoding: how the
+/// backends are compared.
+pub fn pixels_within(a: &Picture, b: &Picture, tolerance: u8) -> usize {
+    srgb8(a)
+        .chunks_exact(3)
+        .zip(srgb8(b).chunks_exact(3))
+        .filter(|(p, q)| p.iter().zip(*q).all(|(x, y)| x.abs_diff(*y) <= tolerance))
+        .count()
+}
+
 pub fn png_bytes(picture: &Picture) -> io::Result<Vec<u8>> {
     let mut bytes = Vec::new();
     let mut encoder = png::Encoder::new(&mut bytes, picture.width, picture.height);

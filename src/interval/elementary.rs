@@ -103,6 +103,8 @@ impl Interval {
 
     /// For an odd increasing f with `|f(x)| >= |x|` (sinh, asin,
     /// tan near 0): f is at least `x` for `x >= 0`, at most `x` for `x <= 0`.
+    /// A faithful libm never rounds past x here (x lies on the far side of
+    /// the true value), so the identity is exact.
     pub(super) fn beyond_identity(self, x: Interval) -> Interval {
         let lo = if x.lo >= 0.0 {
             self.lo.max(x.lo)
@@ -117,15 +119,18 @@ impl Interval {
         Interval { lo, hi }
     }
 
-    /// For an odd increasing f with `|f(x)| <= |x|` (atan, tanh).
+    /// For an odd increasing f with `|f(x)| <= |x|` (atan, tanh). Here a
+    /// libm result one ulp too large in magnitude lands past x, and std's
+    /// `tanh` of -7.639145677755438e-13 does: the identity is widened by the
+    /// libm error.
     pub(super) fn within_identity(self, x: Interval) -> Interval {
         let lo = if x.hi <= 0.0 {
-            self.lo.max(x.lo)
+            self.lo.max(widen_down(x.lo, LIBM_ULPS_LOOSE))
         } else {
             self.lo
         };
         let hi = if x.lo >= 0.0 {
-            self.hi.min(x.hi)
+            self.hi.min(widen_up(x.hi, LIBM_ULPS_LOOSE))
         } else {
             self.hi
         };

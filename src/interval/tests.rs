@@ -9,6 +9,19 @@ fn iv(lo: f64, hi: f64) -> Interval {
     Interval::new(lo, hi)
 }
 
+/// std's tanh and atan may round one ulp past the identity bounds
+/// |f(x)| <= |x| that the enclosures use; found by the enclosure proptest.
+#[test]
+fn identity_bounds_leave_room_for_libm_rounding() {
+    for x in [-7.639145677755438e-13, 7.639145677755438e-13, -1e-300, 3e-9] {
+        let point = Interval::point(x);
+        assert!(point.tanh().contains(x.tanh()), "tanh {x:e}");
+        assert!(point.atan().contains(x.atan()), "atan {x:e}");
+        assert!(point.sinh().contains(x.sinh()), "sinh {x:e}");
+        assert!(point.asin().contains(x.asin()), "asin {x:e}");
+    }
+}
+
 #[test]
 fn tight_regressions() {
     assert_eq!(iv(-1.0, 2.0).powi(2), iv(0.0, 4.0));

@@ -4,10 +4,10 @@
 //! source, every problem found (all of them, not the first), and the
 //! [`Scene`] when there were no errors.
 //!
-//! Phases: [`load`] parses the root file and, depth first, every file it
+//! Phases: `load` parses the root file and, depth first, every file it
 //! imports; then the definitions (`const`, `param`, `fn`) of all files
 //! become one namespace; every function is checked once on its own; then
-//! the root file's scene items are evaluated into the IR ([`scene`]).
+//! the root file's scene items are evaluated into the IR (`scene`).
 //! Untrusted input is bounded: expressions by the parser's depth limit,
 //! calls by [`MAX_CALL_DEPTH`], fields by [`MAX_FIELD_NODES`], imports by
 //! [`MAX_IMPORT_DEPTH`].

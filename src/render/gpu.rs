@@ -17,7 +17,7 @@
 //!   device reports are caught in error scopes or by the uncaptured-error
 //!   handler and returned, never raised as panics inside wgpu.
 //! - Host-side buffer layouts are read from the validated naga module
-//!   ([`StructBytes`]), so the Rust side cannot drift from the WGSL structs.
+//!   (`StructBytes`), so the Rust side cannot drift from the WGSL structs.
 //! - An image is cast in tiles of at most [`TILE_SIDE`]² pixels, fewer
 //!   for scenes with many samples ([`tile_side`]), one submission each, so
 //!   that no dispatch runs long enough for a GPU watchdog to kill it.

@@ -10,11 +10,15 @@
 //! - [`eval`]: flat tapes compiled from a field DAG, and the point, gradient
 //!   and interval evaluators that run them.
 //! - [`tree16`]: the 16-tree of cells where F may vanish (METHOD.md section 3).
-//! - [`render`]: the camera, ray casting and Phong shading in R^4; PNG and PFM output.
+//! - [`render`]: the camera, ray casting and Phong shading in R^4, on the CPU
+//!   ([`render::cpu`], the reference) or the GPU ([`render::gpu`], wgpu); PNG
+//!   and PFM output.
 //! - [`diagnostics`]: every phase's errors, worded and rendered in one place.
 //! - [`stdlib`]: the `.imp4` libraries embedded in the binary.
 //! - [`codegen`]: generated Rust for each field, point, interval and gradient
-//!   (`imp4c --emit rust`); [`build`] runs it from a user's build script.
+//!   (`imp4c --emit rust`; [`build`] runs it from a user's build script), and
+//!   the GPU backend's WGSL ray-cast shader, validated by naga
+//!   (`imp4c --emit wgsl`).
 //! - [`cli`]: the `imp4` and `imp4c` commands.
 //!
 //! The method is explained in `METHOD.md` (interval arithmetic, the 16-tree,

@@ -1,4 +1,5 @@
-//! Rendering: the rules every backend follows, and the CPU backend.
+//! Rendering: the rules every backend follows; the CPU backend ([`cpu`],
+//! the reference) and the GPU backend ([`gpu`], the same rules in WGSL).
 //!
 //! In: a checked [`Scene`], param values and [`Overrides`] from the command
 //! line. Out: a [`Picture`] (linear colours and depths, row 0 at the top)

@@ -1,10 +1,13 @@
 //! The GPU backend against the CPU reference renderer: every example, a
 //! param change and a camera change on one pipeline, and images of several
-//! tiles. Without an adapter these tests say SKIPPED and pass, unless
+//! tiles; and the shader's fields against the IR, builtin by builtin.
+//! Without an adapter these tests say SKIPPED and pass, unless
 //! `IMP4_REQUIRE_GPU=1` (CI installs lavapipe and sets it).
 
 mod common;
 
+use glam::DVec4;
+use imp4::deriv::gradient;
 use imp4::ir::Scene;
 use imp4::render::gpu::{tile_side, GpuRenderer, TILE_SAMPLE_BUDGET, TILE_SIDE};
 use imp4::render::image::pixels_within;
@@ -138,4 +141,66 @@ fn many_samples_make_small_tiles() {
     assert_eq!(tile_side(100_000), 8);
     let side = tile_side(1000);
     assert!(side.is_multiple_of(8) && u64::from(side * side) * 1000 <= TILE_SAMPLE_BUDGET);
+}
+
+/// Every builtin (tests/scenes/builtins.imp4) and every stdlib shape
+/// (tests/scenes/shapes.imp4), evaluated by the shader in f32 at seeded
+/// random points of the domain, against the IR's f64 semantics at the same
+/// (f32) points: F within 1e-4 and the gradient within 1e-3 of the value's
+/// size (or 1). Looser than f32 rounding, as GPU builtins are (WGSL bounds
+/// sin and cos by 2^-11 absolute), but tight enough that a wrong formula,
+/// branch or sign fails.
+#[test]
+fn the_shader_computes_every_builtin_as_the_ir_does() {
+    let Some(mut gpu) = gpu_or_skip() else {
+        return;
+    };
+    let mut rng = common::rng::Rng(7);
+    // Points where F is defined (acosh, on [-1, 1], is defined nowhere).
+    let mut compared = 0;
+    let close = |gpu: f32, cpu: f64, tolerance: f64| {
+        (f64::from(gpu) - cpu).abs() <= tolerance * cpu.abs().max(1.0)
+    };
+    for file in ["tests/scenes/builtins.imp4", "tests/scenes/shapes.imp4"] {
+        let scene = load(file);
+        let params = scene.default_params();
+        let backend = GpuRenderer::new(gpu, &scene).expect("the GPU backend starts");
+        for (index, surface) in scene.surfaces.iter().enumerate() {
+            let (lo, hi) = (surface.domain.lo, surface.domain.hi);
+            let points: Vec<DVec4> = (0..256)
+                .map(|_| DVec4::from_array(std::array::from_fn(|a| rng.uniform(lo[a], hi[a]))))
+                .map(|p| p.as_vec4().as_dvec4())
+                .collect();
+            let samples = backend.sample(index, &params, &points).unwrap();
+            let mut context = surface.field.context.clone();
+            let partials = gradient(&mut context, surface.field.root);
+            for (p, sample) in points.iter().zip(&samples) {
+                let p = p.to_array();
+                let value = surface.field.eval_point(p, &params);
+                if !value.is_finite() || value.abs() > 1e6 {
+                    continue;
+                }
+                assert!(
+                    close(sample.value, value, 1e-4),
+                    "{file}: {} at {p:?}: {} on the GPU, {value} in the IR",
+                    surface.name,
+                    sample.value
+                );
+                for (axis, &partial) in partials.iter().enumerate() {
+                    let exact = context.eval_point(partial, p, &params);
+                    if exact.is_finite() && exact.abs() < 1e6 {
+                        assert!(
+                            close(sample.gradient[axis], exact, 1e-3),
+                            "{file}: {} dF/d{axis} at {p:?}: {} on the GPU, {exact} in the IR",
+                            surface.name,
+                            sample.gradient[axis]
+                        );
+                    }
+                }
+                compared += 1;
+            }
+        }
+        gpu = backend.into_gpu();
+    }
+    assert!(compared > 10_000, "only {compared} points compared");
 }

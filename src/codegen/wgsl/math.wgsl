@@ -32,3 +32,14 @@ fn pow_real(a: f32, b: f32) -> f32 {
 fn cbrt(a: f32) -> f32 {
     return sign(a) * pow(abs(a), 1.0 / 3.0);
 }
+
+// asin and acos through atan2: WGSL only bounds its own asin and acos by
+// atan2's 4096 ulps, and lavapipe's are 3e-4 off at 0.6, where its atan2
+// is within 1e-6. NaN outside [-1, 1], like the IR.
+fn asin_of(a: f32) -> f32 {
+    return atan2(a, sqrt((1.0 - a) * (1.0 + a)));
+}
+
+fn acos_of(a: f32) -> f32 {
+    return atan2(sqrt((1.0 - a) * (1.0 + a)), a);
+}

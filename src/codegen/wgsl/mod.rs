@@ -3,9 +3,10 @@
 //!
 //! In: a checked [`Scene`]. Out: the shader's text, made of a generated
 //! part, which holds everything that depends on the scene, followed by the
-//! fixed files `math.wgsl` (the IR's operations WGSL lacks) and
+//! fixed files `math.wgsl` (the IR's operations WGSL lacks),
 //! `raycast.wgsl` (ray setup, traversal, sampling, bisection, shading: the
-//! CPU renderer's algorithm in f32). The generated part defines, per surface
+//! CPU renderer's algorithm in f32) and `sample.wgsl` (the fields at given
+//! points, for the tests). The generated part defines, per surface
 //! `NAME`, `NAME_value(p)` (F) and `NAME_gradient(p)` (its four partials
 //! from [`crate::deriv::gradient`]), the dispatchers `field_value` and
 //! `field_gradient`, and the constants the fixed part sizes itself by.
@@ -38,12 +39,16 @@ use super::{Namer, Writer};
 pub const RAYCAST_WGSL: &str = include_str!("raycast.wgsl");
 /// The IR's operations that WGSL has no builtin for.
 pub const MATH_WGSL: &str = include_str!("math.wgsl");
+/// The fields evaluated at given points, for the tests.
+pub const SAMPLE_WGSL: &str = include_str!("sample.wgsl");
 
 /// The longest expression kept on one line before an operand gets a `let`.
 pub const MAX_EXPR_LEN: usize = 80;
 
-/// The compute entry point's name.
+/// The ray cast's compute entry point.
 pub const ENTRY_POINT: &str = "main";
+/// The sampler's compute entry point (sample.wgsl).
+pub const SAMPLE_ENTRY_POINT: &str = "sample";
 /// Pixels per workgroup side (`@workgroup_size(8, 8)` in raycast.wgsl).
 pub const WORKGROUP_SIDE: u32 = 8;
 
@@ -51,9 +56,10 @@ pub const WORKGROUP_SIDE: u32 = 8;
 /// `source`, if given, is named in the header.
 pub fn emit_wgsl(scene: &Scene, source: Option<&Path>) -> String {
     let mut out = emit_scene_part(scene, source);
-    out.push_str(MATH_WGSL);
-    out.push('\n');
-    out.push_str(RAYCAST_WGSL);
+    for fixed in [MATH_WGSL, RAYCAST_WGSL, SAMPLE_WGSL] {
+        out.push('\n');
+        out.push_str(fixed);
+    }
     out
 }
 
@@ -507,13 +513,16 @@ fn symbol(op: BinaryOp) -> &'static str {
 }
 
 /// The WGSL function computing a unary op: the IR's name but for `ln`
-/// (WGSL's `log`) and `sign` (WGSL's `sign` leaves NaN undefined). `Neg` is
-/// written as a prefix.
+/// (WGSL's `log`), and `sign`, `asin` and `acos`, whose WGSL builtins
+/// leave NaN undefined or are loose (math.wgsl). `Neg` is written as a
+/// prefix.
 fn unary_function(op: UnaryOp) -> &'static str {
     match op {
         UnaryOp::Neg => unreachable!("negation is a prefix operator"),
         UnaryOp::Ln => "log",
         UnaryOp::Sign => "sign_of",
+        UnaryOp::Asin => "asin_of",
+        UnaryOp::Acos => "acos_of",
         _ => op.name(),
     }
 }

@@ -22,6 +22,11 @@
 //!   for scenes with many samples ([`tile_side`]), one submission each, so
 //!   that no dispatch runs long enough for a GPU watchdog to kill it.
 
+mod layout;
+mod sample;
+
+pub use sample::Sample;
+
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -34,6 +39,8 @@ use crate::codegen::wgsl::{
 };
 use crate::ir::{Light, Scene};
 use crate::tree16::Tree16;
+
+use layout::StructBytes;
 
 /// The largest tile side, in pixels.
 pub const TILE_SIDE: u32 = 256;
@@ -166,6 +173,38 @@ impl Gpu {
         }
     }
 
+    /// The first `bytes` of a mappable buffer, once the queue is done, as
+    /// `vec4<f32>`s.
+    fn read_vec4s(&self, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<[f32; 4]>, GpuError> {
+        let runtime = |e: &dyn std::fmt::Display| GpuError::Runtime(e.to_string());
+        let slice = buffer.slice(..bytes);
+        let (sender, receiver) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |result| {
+            // The receiver waits below; a failed send means it gave up.
+            let _ = sender.send(result);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| runtime(&e))?;
+        self.take_uncaptured()?;
+        receiver
+            .recv()
+            .map_err(|e| runtime(&e))?
+            .map_err(|e| runtime(&e))?;
+        let values = {
+            let data = slice.get_mapped_range().map_err(|e| runtime(&e))?;
+            data.chunks_exact(16)
+                .map(|v| {
+                    std::array::from_fn(|k| {
+                        f32::from_le_bytes(v[4 * k..4 * k + 4].try_into().expect("4 bytes"))
+                    })
+                })
+                .collect()
+        };
+        buffer.unmap();
+        Ok(values)
+    }
+
     /// Runs `build` in a validation and out-of-memory error scope.
     fn scoped<T>(&self, build: impl FnOnce(&wgpu::Device) -> T) -> Result<T, GpuError> {
         let memory = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
@@ -195,6 +234,7 @@ pub struct GpuTimes {
 pub struct GpuRenderer {
     gpu: Gpu,
     module: naga::Module,
+    shader: wgpu::ShaderModule,
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
     frame: wgpu::Buffer,
@@ -224,12 +264,12 @@ impl GpuRenderer {
         }
         let source = emit_wgsl(scene, None);
         let (module, _) = validate(&source).map_err(GpuError::InvalidShader)?;
-        let (layout, pipeline) = gpu.scoped(|device| {
+        let (shader, layout, pipeline) = gpu.scoped(|device| {
             let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("imp4 ray cast"),
                 source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
             });
-            let layout = bind_group_layout(device);
+            let layout = bind_group_layout(device, &RAY_CAST_BINDINGS);
             let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("imp4 ray cast"),
                 bind_group_layouts: &[Some(&layout)],
@@ -243,7 +283,7 @@ impl GpuRenderer {
                 compilation_options: Default::default(),
                 cache: None,
             });
-            (layout, pipeline)
+            (shader, layout, pipeline)
         })?;
         let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
             gpu.device.create_buffer(&wgpu::BufferDescriptor {
@@ -297,6 +337,7 @@ impl GpuRenderer {
                 render: Duration::ZERO,
             },
             module,
+            shader,
             layout,
             pipeline,
             gpu,
@@ -502,10 +543,7 @@ impl GpuRenderer {
             self.gpu.queue.write_buffer(&self.lights, 0, &lights);
         }
 
-        let mut params = vec![0u8; self.params.size() as usize];
-        for (slot, value) in params.chunks_exact_mut(4).zip(renderer.params()) {
-            slot.copy_from_slice(&(*value as f32).to_le_bytes());
-        }
+        let params = param_bytes(self.params.size() as usize / 16, renderer.params());
         self.gpu.queue.write_buffer(&self.params, 0, &params);
     }
 
@@ -540,35 +578,7 @@ impl GpuRenderer {
         encoder.copy_buffer_to_buffer(&self.output, 0, &self.readback, 0, bytes);
         self.gpu.queue.submit([encoder.finish()]);
 
-        let slice = self.readback.slice(..bytes);
-        let (sender, receiver) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |result| {
-            // The receiver waits below; a failed send means it gave up.
-            let _ = sender.send(result);
-        });
-        self.gpu
-            .device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Runtime(e.to_string()))?;
-        self.gpu.take_uncaptured()?;
-        receiver
-            .recv()
-            .map_err(|e| GpuError::Runtime(e.to_string()))?
-            .map_err(|e| GpuError::Runtime(e.to_string()))?;
-        let pixels = {
-            let data = slice
-                .get_mapped_range()
-                .map_err(|e| GpuError::Runtime(e.to_string()))?;
-            data.chunks_exact(PIXEL_BYTES as usize)
-                .map(|p| {
-                    std::array::from_fn(|k| {
-                        f32::from_le_bytes(p[4 * k..4 * k + 4].try_into().expect("4 bytes"))
-                    })
-                })
-                .collect()
-        };
-        self.readback.unmap();
-        Ok(pixels)
+        self.gpu.read_vec4s(&self.readback, bytes)
     }
 }
 
@@ -576,21 +586,25 @@ impl GpuRenderer {
 /// surfaces and lights uniforms, the cells (read-only storage) and the
 /// pixels (read-write storage). Explicit, because a layout derived from
 /// the shader would drop the params of a scene without any.
-fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let kinds = [
-        wgpu::BufferBindingType::Uniform,
-        wgpu::BufferBindingType::Uniform,
-        wgpu::BufferBindingType::Uniform,
-        wgpu::BufferBindingType::Uniform,
-        wgpu::BufferBindingType::Uniform,
-        wgpu::BufferBindingType::Storage { read_only: true },
-        wgpu::BufferBindingType::Storage { read_only: false },
-    ];
-    let entries: Vec<wgpu::BindGroupLayoutEntry> = kinds
-        .into_iter()
-        .enumerate()
-        .map(|(binding, ty)| wgpu::BindGroupLayoutEntry {
-            binding: binding as u32,
+const RAY_CAST_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
+    (0, wgpu::BufferBindingType::Uniform),
+    (1, wgpu::BufferBindingType::Uniform),
+    (2, wgpu::BufferBindingType::Uniform),
+    (3, wgpu::BufferBindingType::Uniform),
+    (4, wgpu::BufferBindingType::Uniform),
+    (5, wgpu::BufferBindingType::Storage { read_only: true }),
+    (6, wgpu::BufferBindingType::Storage { read_only: false }),
+];
+
+/// A compute bind group layout of the given buffer bindings.
+fn bind_group_layout(
+    device: &wgpu::Device,
+    bindings: &[(u32, wgpu::BufferBindingType)],
+) -> wgpu::BindGroupLayout {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
+        .iter()
+        .map(|&(binding, ty)| wgpu::BindGroupLayoutEntry {
+            binding,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
                 ty,
@@ -601,9 +615,18 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
         })
         .collect();
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("imp4 ray cast"),
+        label: Some("imp4"),
         entries: &entries,
     })
+}
+
+/// `params` as f32s in `slots` vec4 slots, the params uniform's bytes.
+fn param_bytes(slots: usize, params: &[f64]) -> Vec<u8> {
+    let mut bytes = vec![0u8; 16 * slots];
+    for (slot, value) in bytes.chunks_exact_mut(4).zip(params) {
+        slot.copy_from_slice(&(*value as f32).to_le_bytes());
+    }
+    bytes
 }
 
 /// Appends `tree`'s cells as (first child, child mask, parent) triples,
@@ -617,76 +640,6 @@ fn append_cells(tree: &Tree16, root: u32, out: &mut Vec<u32>) {
         out[start + 3 * index + 1] = u32::from(cell.child_mask);
         for child in cell.first_child..cell.first_child + cell.child_count() {
             out[start + 3 * child as usize + 2] = root + index as u32;
-        }
-    }
-}
-
-/// The bytes of one WGSL struct, written member by member at the offsets
-/// naga computed for the validated shader.
-#[derive(Clone)]
-struct StructBytes<'m> {
-    members: &'m [naga::StructMember],
-    bytes: Vec<u8>,
-}
-
-impl<'m> StructBytes<'m> {
-    /// A zeroed instance of the struct `name`.
-    ///
-    /// Panics if the shader has no such struct: raycast.wgsl is part of
-    /// imp4, and every GPU test would fail.
-    fn new(module: &'m naga::Module, name: &str) -> Self {
-        let (members, span) = module
-            .types
-            .iter()
-            .find_map(|(_, ty)| match &ty.inner {
-                naga::TypeInner::Struct { members, span } if ty.name.as_deref() == Some(name) => {
-                    Some((members.as_slice(), *span))
-                }
-                _ => None,
-            })
-            .unwrap_or_else(|| panic!("raycast.wgsl defines no struct {name}"));
-        StructBytes {
-            members,
-            bytes: vec![0; span as usize],
-        }
-    }
-
-    fn size(&self) -> u32 {
-        self.bytes.len() as u32
-    }
-
-    fn put(&mut self, member: &str, at: usize, word: [u8; 4]) {
-        let offset = self
-            .members
-            .iter()
-            .find(|m| m.name.as_deref() == Some(member))
-            .unwrap_or_else(|| panic!("raycast.wgsl's struct has no member {member}"))
-            .offset as usize;
-        self.bytes[offset + at..offset + at + 4].copy_from_slice(&word);
-    }
-
-    fn f32(&mut self, member: &str, value: f32) {
-        self.put(member, 0, value.to_le_bytes());
-    }
-
-    fn u32(&mut self, member: &str, value: u32) {
-        self.put(member, 0, value.to_le_bytes());
-    }
-
-    /// Component `at / 4` of a vector member.
-    fn u32_at(&mut self, member: &str, at: usize, value: u32) {
-        self.put(member, at, value.to_le_bytes());
-    }
-
-    fn vec4(&mut self, member: &str, value: DVec4) {
-        for (k, v) in value.to_array().into_iter().enumerate() {
-            self.put(member, 4 * k, (v as f32).to_le_bytes());
-        }
-    }
-
-    fn mat4(&mut self, member: &str, columns: [[f32; 4]; 4]) {
-        for (k, v) in columns.into_iter().flatten().enumerate() {
-            self.put(member, 4 * k, v.to_le_bytes());
         }
     }
 }

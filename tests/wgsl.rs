@@ -40,3 +40,28 @@ fn generated_parts_of_the_examples() {
         );
     }
 }
+
+/// Changing params, the camera, lights, materials, rotations or render
+/// settings needs no new shader: only the fields and the number of
+/// surfaces and lights are compiled in.
+#[test]
+fn the_shader_depends_only_on_the_fields() {
+    let scene = check_relative("examples/tiger.imp4")
+        .scene
+        .expect("the example checks");
+    let mut changed = scene.clone();
+    for param in &mut changed.params {
+        param.default *= 0.5;
+    }
+    changed.camera.from *= 2.0;
+    changed.lights.reverse();
+    for surface in &mut changed.surfaces {
+        surface.material.kd = 0.25;
+        surface.rotate = surface.rotate.transpose();
+        surface.domain.hi *= 1.5;
+    }
+    changed.render.samples += 7;
+    changed.render.tree_depth = 2;
+    changed.render.background = glam::DVec3::ONE;
+    assert_eq!(emit_wgsl(&changed, None), emit_wgsl(&scene, None));
+}

@@ -249,8 +249,6 @@ pub struct GpuRenderer {
     bind_group: Option<wgpu::BindGroup>,
     /// The renderer's tree generation that `cells` holds.
     uploaded: Option<u64>,
-    /// Pipelines created so far: one, however many frames.
-    pipelines_built: u32,
     times: GpuTimes,
 }
 
@@ -331,7 +329,6 @@ impl GpuRenderer {
             ),
             bind_group: None,
             uploaded: None,
-            pipelines_built: 1,
             times: GpuTimes {
                 pipeline: start.elapsed(),
                 render: Duration::ZERO,
@@ -353,12 +350,6 @@ impl GpuRenderer {
     /// Gives the device back, for a renderer of another scene.
     pub fn into_gpu(self) -> Gpu {
         self.gpu
-    }
-
-    /// Pipelines created by this renderer: 1, since nothing a frame changes
-    /// (camera, params, trees) needs a new one.
-    pub fn pipelines_built(&self) -> u32 {
-        self.pipelines_built
     }
 
     pub fn times(&self) -> &GpuTimes {

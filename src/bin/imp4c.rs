@@ -17,5 +17,6 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
+    cli::quiet_headless_gpu_probe();
     cli::exit(cli::compile_command(&Cli::parse().args))
 }

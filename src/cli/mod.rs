@@ -56,6 +56,17 @@ fn load_scene(path: &Path) -> Result<Scene, u8> {
     }
 }
 
+/// Mesa's Vulkan drivers probe for Wayland when wgpu looks for an adapter,
+/// and on a machine without a desktop session print "XDG_RUNTIME_DIR is
+/// invalid or not set" on stderr. imp4 never opens a window, so when the
+/// variable is unset it is pointed at the temporary folder. Call it first
+/// in `main`, while the process has one thread.
+pub fn quiet_headless_gpu_probe() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
+}
+
 /// Exits with `code`, for the binaries' `main`.
 pub fn exit(code: u8) -> ExitCode {
     ExitCode::from(code)

@@ -23,6 +23,30 @@ pub use wgsl::emit_wgsl;
 
 use std::collections::BTreeSet;
 
+use crate::ir::{Context, NodeId};
+
+/// How many times each node up to the last root is used: once per
+/// appearance in `roots`, plus once per operand slot of every used node.
+/// Unused nodes count 0. One backwards pass over the arena (topological
+/// order), so no recursion. A node used more than once gets a `let`.
+pub fn use_counts(ctx: &Context, roots: &[NodeId]) -> Vec<u32> {
+    let Some(last) = roots.iter().map(|id| id.index()).max() else {
+        return Vec::new();
+    };
+    let mut uses = vec![0u32; last + 1];
+    for root in roots {
+        uses[root.index()] += 1;
+    }
+    for (i, node) in ctx.nodes()[..=last].iter().enumerate().rev() {
+        if uses[i] > 0 {
+            for operand in node.operands() {
+                uses[operand.index()] += 1;
+            }
+        }
+    }
+    uses
+}
+
 /// Indented text, one line at a time.
 #[derive(Default)]
 pub struct Writer {

@@ -32,7 +32,7 @@ use std::path::Path;
 use crate::deriv::gradient;
 use crate::ir::{Axis, BinaryOp, Context, Node, NodeId, Scene, Surface, UnaryOp};
 
-use super::{Namer, Writer};
+use super::{use_counts, Namer, Writer};
 
 /// The longest expression text kept on one line before an operand is
 /// split off into its own `let`.
@@ -354,22 +354,14 @@ impl<'a> Body<'a> {
     /// Builds the `let`s for everything the roots depend on. A root that is
     /// also used elsewhere and gets a `let` is named by its label.
     fn walk(&mut self, roots: &[(NodeId, Option<&str>)], params: &[String]) {
-        let last = roots.iter().map(|(id, _)| id.index()).max().unwrap_or(0);
-        let nodes = &self.ctx.nodes()[..=last];
-        self.uses = vec![0; last + 1];
-        let mut label: Vec<Option<&str>> = vec![None; last + 1];
+        let ids: Vec<NodeId> = roots.iter().map(|&(id, _)| id).collect();
+        self.uses = use_counts(self.ctx, &ids);
+        let nodes = &self.ctx.nodes()[..self.uses.len()];
+        let mut label: Vec<Option<&str>> = vec![None; nodes.len()];
         for &(id, name) in roots.iter().rev() {
-            self.uses[id.index()] += 1;
             label[id.index()] = name;
         }
-        for (i, node) in nodes.iter().enumerate().rev() {
-            if self.uses[i] > 0 {
-                for operand in node.operands() {
-                    self.uses[operand.index()] += 1;
-                }
-            }
-        }
-        self.slots = vec![Slot::Empty; last + 1];
+        self.slots = vec![Slot::Empty; nodes.len()];
         self.param_used = vec![false; params.len()];
         for (i, &node) in nodes.iter().enumerate() {
             if let (Node::Param(p), true) = (node, self.uses[i] > 0) {

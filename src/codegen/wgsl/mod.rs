@@ -33,7 +33,7 @@ use crate::deriv::gradient;
 use crate::ir::{Axis, BinaryOp, Context, Node, NodeId, Scene, UnaryOp};
 use crate::render::{BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE, SILHOUETTE_COS};
 
-use super::{Namer, Writer};
+use super::{use_counts, Namer, Writer};
 
 /// Ray setup, traversal, sampling, bisection and shading.
 pub const RAYCAST_WGSL: &str = include_str!("raycast.wgsl");
@@ -312,22 +312,9 @@ impl<'a> Body<'a> {
 
     /// Builds the `let`s of everything `roots` depend on.
     fn walk(&mut self, roots: &[NodeId]) {
-        let Some(last) = roots.iter().map(|id| id.index()).max() else {
-            return;
-        };
-        let nodes = &self.ctx.nodes()[..=last];
-        let mut uses = vec![0u32; last + 1];
-        for root in roots {
-            uses[root.index()] += 1;
-        }
-        for (i, node) in nodes.iter().enumerate().rev() {
-            if uses[i] > 0 {
-                for operand in node.operands() {
-                    uses[operand.index()] += 1;
-                }
-            }
-        }
-        self.slots = vec![Slot::Empty; last + 1];
+        let uses = use_counts(self.ctx, roots);
+        let nodes = &self.ctx.nodes()[..uses.len()];
+        self.slots = vec![Slot::Empty; uses.len()];
         for (i, &node) in nodes.iter().enumerate() {
             if uses[i] == 0 {
                 continue;

@@ -115,16 +115,10 @@ fn slabs(ray: Ray) -> Slabs {
 // The t-range where the ray is inside the box, clipped to t >= 0; empty
 // when x > y.
 fn ray_box(ray: Slabs, lo: vec4<f32>, hi: vec4<f32>) -> vec2<f32> {
-    let a = (lo - ray.origin) * ray.inverse;
-    let b = (hi - ray.origin) * ray.inverse;
-    let near = select(min(a, b), vec4<f32>(-FAR), ray.parallel);
-    let far = select(max(a, b), vec4<f32>(FAR), ray.parallel);
     if any(ray.parallel & ((ray.origin <= lo) | (ray.origin > hi))) {
         return vec2<f32>(1.0, 0.0);
     }
-    let t0 = max(max(max(near.x, near.y), max(near.z, near.w)), 0.0);
-    let t1 = min(min(far.x, far.y), min(far.z, far.w));
-    return vec2<f32>(t0, t1);
+    return slab_range(ray, (lo - ray.origin) * ray.inverse, (hi - ray.origin) * ray.inverse);
 }
 
 fn sign_change(a: f32, b: f32) -> bool {

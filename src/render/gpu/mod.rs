@@ -7,9 +7,10 @@
 //!
 //! Lifetime: a [`GpuRenderer`] owns the device, the pipeline and every
 //! buffer, and keeps them between frames. Each [`GpuRenderer::render`]
-//! writes the small uniforms (camera, settings, params); the tree cells are
-//! uploaded only when the renderer's trees were rebuilt (a param changed),
-//! and the shader and pipeline are made once, in [`GpuRenderer::new`].
+//! writes the frame uniform (camera, settings); the tree cells and the
+//! params are uploaded only when the renderer's trees were rebuilt (a
+//! param changed); the lights, the shader and the pipeline are made once,
+//! in [`GpuRenderer::new`].
 //!
 //! Invariants:
 //! - The shader is validated by naga before it reaches the device; a
@@ -339,6 +340,7 @@ impl GpuRenderer {
             pipeline,
             gpu,
         };
+        renderer.write_lights(&scene.lights);
         renderer.gpu.take_uncaptured()?;
         Ok(renderer)
     }
@@ -408,7 +410,8 @@ impl GpuRenderer {
         u64::from(width.div_ceil(side)) * u64::from(height.div_ceil(side))
     }
 
-    /// Uploads every surface's tree and the surfaces that point into it.
+    /// Uploads every surface's tree, the surfaces that point into it, and
+    /// the params the trees were built for.
     fn upload_trees(&mut self, renderer: &Renderer) -> Result<(), GpuError> {
         let mut cells: Vec<u32> = Vec::new();
         let mut surfaces = Vec::new();
@@ -460,6 +463,8 @@ impl GpuRenderer {
         let cells_buffer = self.cells.as_ref().expect("made above");
         self.gpu.queue.write_buffer(cells_buffer, 0, &bytes);
         self.gpu.queue.write_buffer(&self.surfaces, 0, &surfaces);
+        let params = param_bytes(self.params.size() as usize / 16, renderer.params());
+        self.gpu.queue.write_buffer(&self.params, 0, &params);
         if self.bind_group.is_none() {
             let entries: Vec<wgpu::BindGroupEntry> = [
                 &self.frame,
@@ -490,7 +495,7 @@ impl GpuRenderer {
         Ok(())
     }
 
-    /// Writes the camera, settings, lights and params.
+    /// Writes the camera and the settings.
     fn write_frame(&self, renderer: &Renderer) {
         let prepared = renderer.prepared();
         let view = &prepared.view;
@@ -518,24 +523,24 @@ impl GpuRenderer {
         frame.f32("infinity", f32::INFINITY);
         frame.f32("not_a_number", f32::NAN);
         self.gpu.queue.write_buffer(&self.frame, 0, &frame.bytes);
+    }
 
-        let mut lights = Vec::new();
-        for light in &prepared.lights {
-            let mut bytes = StructBytes::new(&self.module, "Light");
+    /// Writes the lights, which no frame changes.
+    fn write_lights(&self, lights: &[Light]) {
+        let mut bytes = Vec::new();
+        for light in lights {
+            let mut light_bytes = StructBytes::new(&self.module, "Light");
             let (vector, color, kind) = match *light {
                 Light::Point { position, color } => (position, color, 1.0),
                 Light::Directional { direction, color } => (direction, color, 0.0),
             };
-            bytes.vec4("vector", vector);
-            bytes.vec4("color", color.extend(kind));
-            lights.extend_from_slice(&bytes.bytes);
+            light_bytes.vec4("vector", vector);
+            light_bytes.vec4("color", color.extend(kind));
+            bytes.extend_from_slice(&light_bytes.bytes);
         }
-        if !lights.is_empty() {
-            self.gpu.queue.write_buffer(&self.lights, 0, &lights);
+        if !bytes.is_empty() {
+            self.gpu.queue.write_buffer(&self.lights, 0, &bytes);
         }
-
-        let params = param_bytes(self.params.size() as usize / 16, renderer.params());
-        self.gpu.queue.write_buffer(&self.params, 0, &params);
     }
 
     /// Casts one tile and reads its pixels back, row-major.

@@ -8,11 +8,13 @@ use imp4::render::image::read_pfm;
 mod common;
 
 fn imp4c(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_imp4c"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
+    imp4c_command(args, dir).output().unwrap()
+}
+
+fn imp4c_command(args: &[&str], dir: &Path) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_imp4c"));
+    command.args(args).current_dir(dir);
+    command
 }
 
 fn example(name: &str) -> String {
@@ -116,17 +118,13 @@ fn bad_flags_exit_2_before_any_work() {
 
 /// `imp4c` with wgpu limited to a backend this platform lacks: no adapter.
 fn imp4c_without_adapter(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_imp4c"))
-        .args(args)
-        .current_dir(dir)
-        .env(
-            "WGPU_BACKEND",
-            if cfg!(target_os = "macos") {
-                "dx12"
-            } else {
-                "metal"
-            },
-        )
+    let backend = if cfg!(target_os = "macos") {
+        "dx12"
+    } else {
+        "metal"
+    };
+    imp4c_command(args, dir)
+        .env("WGPU_BACKEND", backend)
         .output()
         .unwrap()
 }

@@ -345,10 +345,6 @@ impl GpuRenderer {
         Ok(renderer)
     }
 
-    pub fn adapter(&self) -> String {
-        self.gpu.adapter()
-    }
-
     /// Gives the device back, for a renderer of another scene.
     pub fn into_gpu(self) -> Gpu {
         self.gpu

@@ -82,8 +82,20 @@ fn ten_thousand_nested_calls_are_too_deep() {
 }
 
 #[test]
-fn a_hundred_thousand_term_sum_is_too_deep() {
-    assert_too_deep(&scene_with_field(&vec!["x"; 100_000].join(" + ")));
+fn a_hundred_thousand_term_sum_is_one_flat_chain() {
+    // A chain of `+` is one level deep however long (tests/long_chains.rs
+    // evaluates and renders such chains); only real nesting counts.
+    let checked = check_source(
+        "sum.imp4",
+        &scene_with_field(&vec!["x"; 100_000].join(" + ")),
+    );
+    assert!(!checked.has_errors(), "{}", rendered(&checked));
+}
+
+#[test]
+fn ten_thousand_nested_sums_are_too_deep() {
+    let field = format!("{}x{}", "x + (".repeat(10_000), ")".repeat(10_000));
+    assert_too_deep(&scene_with_field(&field));
 }
 
 #[test]

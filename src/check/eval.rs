@@ -17,7 +17,7 @@ use glam::DMat4;
 
 use crate::ir::{Axis, BinaryOp, Context, Node, NodeId, UnaryOp};
 use crate::span::Span;
-use crate::syntax::ast::{BinOp, Expr, ExprKind, Ident};
+use crate::syntax::ast::{BinOp, Expr, ExprKind, Ident, Link};
 
 use super::constant::{Constant, Folded};
 use super::error::{Arity, CheckError};
@@ -137,6 +137,7 @@ impl<'a> Checker<'a> {
                 self.negate(frame, value, expr.span)
             }
             ExprKind::Binary(op, a, b) => self.eval_binary(frame, *op, a, b, expr.span),
+            ExprKind::Chain { first, rest } => self.eval_chain(frame, first, rest, expr.span),
             ExprKind::Call { name, args } => self.eval_call(frame, name, args, expr.span),
             ExprKind::Tuple(items) => self.eval_tuple(frame, items, expr.span),
             ExprKind::List(items) => {
@@ -247,6 +248,41 @@ impl<'a> Checker<'a> {
             }
         }
         let right = self.eval(frame, b);
+        self.combine(frame, op, left, right, span)
+    }
+
+    /// `first op1 e1 op2 e2 ...`, folded left to right into
+    /// `((first op1 e1) op2 e2) ...` by a loop, so a chain of any length
+    /// costs no stack. Each step is the binary node it stands for: its
+    /// errors span from the chain's start to the end of its right operand.
+    fn eval_chain(
+        &mut self,
+        frame: &mut Frame<'a>,
+        first: &'a Expr,
+        rest: &'a [Link],
+        span: Span,
+    ) -> Value {
+        let mut left = self.eval(frame, first);
+        for link in rest {
+            let right = self.eval(frame, &link.operand);
+            let step = Span {
+                end: link.span.end,
+                ..span
+            };
+            left = self.combine(frame, link.op, left, right, step);
+        }
+        left
+    }
+
+    /// `left op right` for evaluated operands; `span` is the whole `a op b`.
+    fn combine(
+        &mut self,
+        frame: &mut Frame<'a>,
+        op: BinOp,
+        left: Value,
+        right: Value,
+        span: Span,
+    ) -> Value {
         if self.over_budget(frame, span) {
             return Value::Poison;
         }

@@ -4,6 +4,15 @@
 //! Invariant: no expression is deeper than [`MAX_EXPR_DEPTH`]; the parser
 //! rejects deeper ones, so every later walk over the AST may recurse and
 //! dropping an AST never overflows the stack.
+//!
+//! Depth counts real nesting only: each node is one deeper than its
+//! deepest child (an operand of unary minus or `^`, a call's argument, a
+//! list or tuple entry, a block's part, a chain's term). Grouping
+//! parentheses add nothing by themselves, and a run of `+ -` (or of `* /`)
+//! at one precedence level is one flat [`ExprKind::Chain`], one level deep
+//! however many terms it has: a polynomial of a hundred thousand terms is
+//! fine, and walks over the AST loop over its terms instead of recursing
+//! on them. `a + (b + (c + ...))` still nests, one level per parenthesis.
 
 use crate::span::{Span, Spanned};
 
@@ -120,7 +129,15 @@ pub enum ExprKind {
     },
     Name(String),
     Neg(Box<Expr>),
+    /// `a ^ b`; the other operators are written as a [`ExprKind::Chain`].
     Binary(BinOp, Box<Expr>, Box<Expr>),
+    /// `first op1 e1 op2 e2 ...` with every op of one precedence level
+    /// (`+ -` or `* /`), which groups to the left: `((first op1 e1) op2 e2) ...`.
+    /// Stored flat, never as nested nodes, so that its length costs no depth.
+    Chain {
+        first: Box<Expr>,
+        rest: Vec<Link>,
+    },
     Call {
         name: Ident,
         args: Vec<Expr>,
@@ -141,6 +158,18 @@ pub enum ExprKind {
         name: Ident,
         members: Vec<Member>,
     },
+}
+
+/// One operator of a [`ExprKind::Chain`] and its right operand.
+#[derive(Clone, Debug)]
+pub struct Link {
+    /// `+ - * /`, never `^`.
+    pub op: BinOp,
+    /// From the operator to the end of the operand, its closing parentheses
+    /// included. The step `(... op operand)` spans from the chain's start to
+    /// here, as the binary node it stands for would.
+    pub span: Span,
+    pub operand: Expr,
 }
 
 /// Why an expression was refused while being built.

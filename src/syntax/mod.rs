@@ -15,7 +15,7 @@ mod grammar {
 use lalrpop_util::ParseError;
 
 pub use ast::Module;
-use ast::{BinOp, Expr, ExprKind, Item, TooDeep};
+use ast::{BinOp, Expr, ExprKind, Item, Link, TooDeep};
 use lexer::Token;
 
 use crate::span::{FileId, Span, Spanned};
@@ -176,4 +176,15 @@ pub(crate) fn node<'src>(
 pub(crate) fn binary<'src>(op: BinOp, a: Expr, b: Expr, span: Span) -> ActionResult<'src> {
     let depths = [a.depth, b.depth];
     node(ExprKind::Binary(op, Box::new(a), Box::new(b)), span, depths)
+}
+
+/// Builds the flat node of `first` followed by one or more `rest` links at
+/// one precedence level. Its depth is one more than its deepest term's,
+/// whatever its length.
+pub(crate) fn chain<'src>(first: Expr, rest: Vec<Link>, span: Span) -> ActionResult<'src> {
+    let depth = first
+        .depth
+        .max(Expr::depths(rest.iter().map(|link| &link.operand)));
+    let first = Box::new(first);
+    node(ExprKind::Chain { first, rest }, span, [depth])
 }

@@ -119,16 +119,17 @@ fn monomials() -> Vec<[i32; 4]> {
 }
 
 /// A 300-term polynomial written as a computer algebra system exports it
-/// (`0.0004*x^1*y^0*z^2*w^0 + ...`): the unit hypersphere plus small
-/// terms of every monomial up to degree 4 and a few of higher degree.
-/// Returns the text and the terms as (coefficient, exponents).
+/// (`-1.001*x^0*y^0*z^0*w^0 + 0.0009*x^1*y^0*z^0*w^0 - ...`): the unit
+/// hypersphere plus terms of at most 0.001 of every monomial up to degree
+/// 6 and 90 of degree 7 (tests/hostile/polynomial_300_terms.imp4 is one
+/// like it). Returns the text and the terms as (coefficient, exponents).
 fn polynomial_300() -> (String, Vec<(f64, [i32; 4])>) {
     let terms: Vec<(f64, [i32; 4])> = monomials()
         .into_iter()
         .take(300)
         .enumerate()
         .map(|(n, e)| {
-            let small = 0.001 * ((n * 37 % 19) as f64 - 9.0) / 9.0;
+            let small = 0.001 * ((n * 37 % 19) as f64 - 9.5) / 9.5;
             let unit = match e {
                 [0, 0, 0, 0] => -1.0,
                 _ if e.iter().sum::<i32>() == 2 && e.contains(&2) => 1.0,
@@ -137,11 +138,18 @@ fn polynomial_300() -> (String, Vec<(f64, [i32; 4])>) {
             (unit + small, e)
         })
         .collect();
-    let text: Vec<String> = terms
-        .iter()
-        .map(|(c, [i, j, k, l])| format!("{c}*x^{i}*y^{j}*z^{k}*w^{l}"))
-        .collect();
-    (text.join(" + "), terms)
+    let mut text = String::new();
+    for (n, (c, [i, j, k, l])) in terms.iter().enumerate() {
+        let sign = match (n, *c < 0.0) {
+            (0, true) => "-",
+            (0, false) => "",
+            (_, true) => " - ",
+            (_, false) => " + ",
+        };
+        let c = c.abs();
+        text.push_str(&format!("{sign}{c}*x^{i}*y^{j}*z^{k}*w^{l}"));
+    }
+    (text, terms)
 }
 
 #[test]

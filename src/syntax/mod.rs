@@ -188,3 +188,53 @@ pub(crate) fn chain<'src>(first: Expr, rest: Vec<Link>, span: Span) -> ActionRes
     let first = Box::new(first);
     node(ExprKind::Chain { first, rest }, span, [depth])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The value of `const c = TEXT;`.
+    fn expr(text: &str) -> Expr {
+        let source = format!("const c = {text};");
+        let (module, errors) = parse(0, &source);
+        assert!(errors.is_empty(), "{text}: {errors:?}");
+        match module.items.into_iter().next().map(|item| item.node) {
+            Some(Item::Const { value, .. }) => value,
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn depth_counts_nesting_not_length() {
+        for (text, depth) in [
+            ("x", 1),
+            ("((x))", 1),
+            ("-(-(-x))", 4),
+            ("x + (y + (z + w))", 4),
+            ("sin(a + b * c)", 4),
+            ("a + b + c", 2),
+            ("a * b * c - d / e", 3),
+        ] {
+            assert_eq!(expr(text).depth, depth, "{text}");
+        }
+        let long = vec!["x"; 10_000].join(" - ");
+        assert_eq!(expr(&long).depth, 2);
+    }
+
+    #[test]
+    fn a_chain_is_flat_and_its_links_span_operator_to_operand() {
+        // "const c = " is 10 bytes.
+        let e = expr("a - (b) * 2 + c");
+        let ExprKind::Chain { first, rest } = &e.kind else {
+            panic!("{e:?}");
+        };
+        assert!(matches!(&first.kind, ExprKind::Name(n) if n == "a"));
+        let ops: Vec<BinOp> = rest.iter().map(|link| link.op).collect();
+        assert_eq!(ops, [BinOp::Sub, BinOp::Add]);
+        // `- (b) * 2`: the product is one link, its parentheses included.
+        assert_eq!((rest[0].span.start, rest[0].span.end), (12, 21));
+        assert!(matches!(&rest[0].operand.kind, ExprKind::Chain { rest, .. } if rest.len() == 1));
+        assert_eq!((rest[1].span.start, rest[1].span.end), (22, 25));
+        assert_eq!((e.span.start, e.span.end), (10, 25));
+    }
+}

@@ -230,8 +230,9 @@ fn a_100000_factor_product_checks_evaluates_emits_and_renders() {
     );
 }
 
-/// Runs `imp4c` on `text` with `args`, returning its standard output.
-fn imp4c(text: &str, args: &[&str]) -> String {
+/// Runs `imp4c` on `text` with `args`, requiring success; returns its
+/// standard output and standard error.
+fn imp4c(text: &str, args: &[&str]) -> (String, String) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("chain.imp4");
     std::fs::write(&path, text).unwrap();
@@ -241,30 +242,27 @@ fn imp4c(text: &str, args: &[&str]) -> String {
         .current_dir(dir.path())
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "imp4c {args:?}: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    String::from_utf8(output.stdout).unwrap()
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(output.status.success(), "imp4c {args:?}: {stderr}");
+    (String::from_utf8(output.stdout).unwrap(), stderr)
 }
 
 #[test]
-fn imp4c_emits_a_100000_term_sum_as_ir_gradient_and_rust() {
+fn imp4c_emits_a_100000_term_sum_as_ir_gradient_rust_and_wgsl() {
     // Distinct terms, so that the DAG is as long as the text.
     let terms: Vec<String> = (0..100_000)
         .map(|n| format!("{}*{}", n + 1, ["x", "y", "z", "w"][n % 4]))
         .collect();
     let text = scene_text(&format!("{} - 1", terms.join(" - ")), 8);
 
-    let ir = imp4c(&text, &["--emit", "ir"]);
+    let (ir, _) = imp4c(&text, &["--emit", "ir"]);
     let nodes = ir
         .lines()
         .filter(|l| l.trim_start().starts_with('%'))
         .count();
     assert!(nodes > 200_000, "{nodes} IR nodes");
 
-    let gradient = imp4c(&text, &["--emit", "gradient"]);
+    let (gradient, _) = imp4c(&text, &["--emit", "gradient"]);
     let line = |start: &str| {
         let line = gradient.lines().find(|l| l.trim_start().starts_with(start));
         line.unwrap_or_else(|| panic!("no {start} in the gradient report"))
@@ -277,8 +275,13 @@ fn imp4c_emits_a_100000_term_sum_as_ir_gradient_and_rust() {
         1.0 - (1..25_000).map(|k| 4.0 * k as f64 + 1.0).sum::<f64>()
     );
 
-    let rust = imp4c(&text, &["--emit", "rust"]);
+    let (rust, _) = imp4c(&text, &["--emit", "rust"]);
     assert!(rust.contains("pub fn s_interval("));
+
+    // Far past what the GPU backend compiles, so printed unvalidated.
+    let (wgsl, note) = imp4c(&text, &["--emit", "wgsl"]);
+    assert!(wgsl.contains("fn s_gradient("));
+    assert!(note.contains("not validated"), "{note}");
 }
 
 #[test]

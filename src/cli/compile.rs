@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use crate::codegen::wgsl::validate;
+use crate::codegen::wgsl::{shader_nodes, validate, MAX_SHADER_NODES};
 use crate::codegen::{emit_rust_from, emit_wgsl};
 use crate::deriv::gradient;
 use crate::ir::{infix, print_scene, Axis, Scene};
@@ -22,7 +22,8 @@ pub enum Emit {
     /// extension) and with its gradient; see `imp4::codegen::rust`.
     Rust,
     /// The GPU backend's ray-cast compute shader for this scene, validated
-    /// by naga; see `imp4::codegen::wgsl`.
+    /// by naga unless it is too large for the GPU backend; see
+    /// `imp4::codegen::wgsl`.
     Wgsl,
 }
 
@@ -48,7 +49,16 @@ pub fn compile_command(args: &CompileArgs) -> u8 {
         Some(Emit::Rust) => print!("{}", emit_rust_from(&scene, Some(&args.scene))),
         Some(Emit::Wgsl) => {
             let shader = emit_wgsl(&scene, Some(&args.scene));
-            if let Err(invalid) = validate(&shader) {
+            let nodes = shader_nodes(&scene);
+            if nodes > MAX_SHADER_NODES {
+                // No device is given this shader, and naga's WGSL front end
+                // takes time quadratic in a function's length: about a
+                // minute for a 100,000-factor product.
+                eprintln!(
+                    "note: not validated: the fields and their gradients have {nodes} nodes, \
+                     more than the GPU backend compiles ({MAX_SHADER_NODES})"
+                );
+            } else if let Err(invalid) = validate(&shader) {
                 eprintln!("error: {invalid}");
                 return EXIT_INTERNAL;
             }

@@ -25,9 +25,9 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let code = match Cli::parse().command {
+    let command = Cli::parse().command;
+    cli::exit(cli::guarded(|| match command {
         Command::Check(args) => cli::check_command(&args),
         Command::Eval(args) => cli::eval_command(&args),
-    };
-    cli::exit(code)
+    }))
 }

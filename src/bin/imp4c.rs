@@ -18,5 +18,6 @@ struct Cli {
 
 fn main() -> ExitCode {
     cli::quiet_headless_gpu_probe();
-    cli::exit(cli::compile_command(&Cli::parse().args))
+    let args = Cli::parse().args;
+    cli::exit(cli::guarded(|| cli::compile_command(&args)))
 }

@@ -3,7 +3,9 @@
 //! in `src/bin/` only parse arguments and exit.
 //!
 //! Exit codes: 0 success, 1 the scene has errors, 2 usage or I/O errors,
-//! 3 an internal compiler error (a bug in imp4, reported as such).
+//! 3 an internal compiler error (a bug in imp4, reported as such). A panic
+//! anywhere is one of those: [`guarded`] turns it into the one line of
+//! [`internal_error_line`] and code 3.
 
 mod check;
 mod compile;
@@ -17,8 +19,10 @@ pub use eval::{eval_command, EvalArgs};
 pub use params::param_values;
 pub use render::{Backend, RenderArgs, MAX_SIZE};
 
+use std::panic::{self, PanicHookInfo, UnwindSafe};
 use std::path::Path;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::check::check_file;
 use crate::diagnostics::render;
@@ -70,4 +74,44 @@ pub fn quiet_headless_gpu_probe() {
 /// Exits with `code`, for the binaries' `main`.
 pub fn exit(code: u8) -> ExitCode {
     ExitCode::from(code)
+}
+
+/// The one line that reports a bug in imp4: a panic, or generated code
+/// that does not validate.
+pub fn internal_error_line(message: &str) -> String {
+    format!("internal error: {message} (this is a bug in imp4; please report it)")
+}
+
+/// Runs a command, turning a panic on any of its threads into
+/// [`internal_error_line`] on stderr and [`EXIT_INTERNAL`]. The panic
+/// unwinds to here rather than exiting where it happened, so that the
+/// temporary files of unfinished outputs are removed on the way. Call it
+/// once, from `main`: it replaces the process's panic hook.
+pub fn guarded(command: impl FnOnce() -> u8 + UnwindSafe) -> u8 {
+    panic::set_hook(Box::new(report_panic));
+    panic::catch_unwind(command).unwrap_or(EXIT_INTERNAL)
+}
+
+/// The panic hook: one line for the first panic of the process (a panic
+/// on a worker thread may be followed by others as the work unwinds), and
+/// the backtrace when `RUST_BACKTRACE` asks for it.
+fn report_panic(info: &PanicHookInfo<'_>) {
+    static REPORTED: AtomicBool = AtomicBool::new(false);
+    if REPORTED.swap(true, Ordering::SeqCst) {
+        return;
+    }
+    let payload = info.payload();
+    let message = payload
+        .downcast_ref::<&str>()
+        .copied()
+        .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+        .unwrap_or("a panic with no message");
+    let message = match info.location() {
+        Some(at) => format!("{message} at {}:{}", at.file(), at.line()),
+        None => message.to_string(),
+    };
+    eprintln!("{}", internal_error_line(&message));
+    if std::env::var_os("RUST_BACKTRACE").is_some_and(|v| v != "0") {
+        eprintln!("{}", std::backtrace::Backtrace::force_capture());
+    }
 }

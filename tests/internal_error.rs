@@ -1,0 +1,52 @@
+//! A panic anywhere in a command is reported as a bug in one line and
+//! exit code 3, not Rust's default message and code 101.
+//!
+//! The hook is process-wide, so the test runs the panicking command in a
+//! child process: this test binary again, told by an environment variable
+//! to be the child.
+
+use std::process::Command;
+
+const CHILD: &str = "IMP4_TEST_PANIC_CHILD";
+
+#[test]
+fn a_panic_on_any_thread_is_one_internal_error_line_and_exit_3() {
+    if std::env::var_os(CHILD).is_some() {
+        let code = imp4::cli::guarded(|| {
+            // Two worker threads panic, as rayon's would; one line is printed.
+            std::thread::scope(|scope| {
+                let workers: Vec<_> = (0..2)
+                    .map(|_| scope.spawn(|| panic!("the fixture panics")))
+                    .collect();
+                for worker in workers {
+                    let _ = worker.join();
+                }
+            });
+            unreachable!("a scope with a panicked thread panics")
+        });
+        std::process::exit(i32::from(code));
+    }
+    let output = Command::new(std::env::current_exe().unwrap())
+        .args([
+            "a_panic_on_any_thread_is_one_internal_error_line_and_exit_3",
+            "--exact",
+            "--nocapture",
+        ])
+        .env(CHILD, "1")
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("cannot run the child");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(3), "{stderr}");
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("internal error: "))
+        .collect();
+    assert_eq!(lines.len(), 1, "{stderr}");
+    assert!(
+        lines[0].starts_with("internal error: the fixture panics at tests/internal_error.rs:")
+            && lines[0].ends_with(" (this is a bug in imp4; please report it)"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked at"), "{stderr}");
+}

@@ -72,16 +72,17 @@ impl<'a> Checker<'a> {
             _ => match self.globals.get(name.node.as_str()).map(|g| g.kind) {
                 Some(GlobalKind::Fn(def)) => self.call_user(frame, def, args, span),
                 _ => {
-                    let mut candidates: Vec<&str> = self
+                    let functions = self
                         .globals
                         .iter()
                         .filter(|(_, g)| matches!(g.kind, GlobalKind::Fn(_)))
-                        .map(|(n, _)| *n)
-                        .collect();
-                    for builtin in builtin_function_names() {
-                        candidates.push(builtin);
-                    }
-                    let suggestion = suggest(&name.node, candidates);
+                        .map(|(n, _)| *n);
+                    let count = self.globals.len() + builtin_function_names().count();
+                    let suggestion = self.suggest_among(
+                        &name.node,
+                        count,
+                        functions.chain(builtin_function_names().map(|n| -> &'a str { n })),
+                    );
                     self.error(CheckError::UnknownFunction {
                         span: name.span,
                         name: name.node.clone(),

@@ -21,6 +21,7 @@ use crate::syntax::ast::{BinOp, Expr, ExprKind, Ident};
 
 use super::constant::{Constant, Folded};
 use super::error::{Arity, CheckError};
+use super::scope::Scope;
 use super::value::{Type, Value};
 use super::{suggest, Checker, GlobalKind, MAX_FIELD_NODES};
 
@@ -41,7 +42,7 @@ pub enum Mode {
 pub struct Frame<'a> {
     pub ctx: Context,
     pub mode: Mode,
-    locals: Vec<(&'a str, Value)>,
+    locals: Scope<'a>,
     pub(super) memo: HashMap<(&'a str, Vec<NodeId>), Value>,
     /// Set once the node budget has been reported, so it is reported once.
     too_large: bool,
@@ -52,22 +53,22 @@ impl<'a> Frame<'a> {
         Frame {
             ctx: Context::new(),
             mode,
-            locals: Vec::new(),
+            locals: Scope::default(),
             memo: HashMap::new(),
             too_large: false,
         }
     }
 
     pub fn bind(&mut self, name: &'a str, value: Value) {
-        self.locals.push((name, value));
+        self.locals.bind(name, value);
     }
 
     /// Swaps in an empty scope for a callee's body; give the result to [`Frame::restore_locals`].
-    pub fn take_locals(&mut self) -> Vec<(&'a str, Value)> {
+    pub fn take_locals(&mut self) -> Scope<'a> {
         std::mem::take(&mut self.locals)
     }
 
-    pub fn restore_locals(&mut self, saved: Vec<(&'a str, Value)>) {
+    pub fn restore_locals(&mut self, saved: Scope<'a>) {
         self.locals = saved;
     }
 }
@@ -178,7 +179,7 @@ impl<'a> Checker<'a> {
     }
 
     fn eval_name(&mut self, frame: &mut Frame<'a>, name: &'a str, span: Span) -> Value {
-        if let Some((_, value)) = frame.locals.iter().rev().find(|(n, _)| *n == name) {
+        if let Some(value) = frame.locals.get(name) {
             return value.clone();
         }
         if let Some(&(_, value)) = CONSTANTS.iter().find(|(n, _)| *n == name) {
@@ -195,11 +196,13 @@ impl<'a> Checker<'a> {
                 name: name.to_string(),
             }),
             None => {
-                let locals = frame.locals.iter().map(|(n, _)| *n);
-                let candidates = locals
+                let count = frame.locals.len() + self.globals.len() + CONSTANTS.len();
+                let candidates = frame
+                    .locals
+                    .names()
                     .chain(self.globals.keys().copied())
                     .chain(CONSTANTS.iter().map(|(n, _)| *n));
-                let suggestion = suggest(name, candidates);
+                let suggestion = self.suggest_among(name, count, candidates);
                 self.error(CheckError::UnknownName {
                     span,
                     name: name.to_string(),

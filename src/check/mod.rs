@@ -18,8 +18,10 @@ mod error;
 mod eval;
 mod load;
 mod scene;
+mod scope;
 mod value;
 
+use std::cell::Cell;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -41,6 +43,13 @@ pub const MAX_CALL_DEPTH: usize = 64;
 pub const MAX_FIELD_NODES: usize = 1_000_000;
 /// The longest chain of imports.
 pub const MAX_IMPORT_DEPTH: usize = 32;
+/// The most candidate names one check compares in search of suggestions
+/// ("did you mean ...?") for unknown names and functions: thousands of
+/// misspelt names among thousands of definitions would otherwise take
+/// quadratic time. Past it, errors come without suggestions.
+const SUGGESTION_BUDGET: usize = 1_000_000;
+/// The longest name that gets a suggestion.
+const MAX_SUGGESTED_LEN: usize = 64;
 /// The stack the checker runs on: deep enough for the parser's depth limit
 /// times the call-depth limit, whatever thread calls it.
 const CHECKER_STACK_BYTES: usize = 256 << 20;
@@ -138,6 +147,8 @@ pub struct Checker<'a> {
     /// How many params [`Checker::define`] has entered: the next one's id.
     defined_params: u32,
     errors: Vec<CheckError>,
+    /// What is left of [`SUGGESTION_BUDGET`].
+    suggestions_left: Cell<usize>,
 }
 
 impl<'a> Checker<'a> {
@@ -150,6 +161,7 @@ impl<'a> Checker<'a> {
             params: Vec::new(),
             defined_params: 0,
             errors: Vec::new(),
+            suggestions_left: Cell::new(SUGGESTION_BUDGET),
         };
         for loaded in modules {
             for item in &loaded.module.items {
@@ -303,6 +315,28 @@ impl<'a> Checker<'a> {
         result
     }
 
+    /// [`suggest`] among the names of the scene, which may be many, while
+    /// the check's [`SUGGESTION_BUDGET`] lasts. Whether the budget covers a
+    /// list is decided before comparing any, so the answer never depends on
+    /// the candidates' order.
+    /// `count` bounds how many `candidates` there are: it is charged to
+    /// the budget before the candidates are listed, since listing them
+    /// all for every error is itself quadratic.
+    fn suggest_among<'c>(
+        &self,
+        name: &str,
+        count: usize,
+        candidates: impl IntoIterator<Item = &'c str>,
+    ) -> Option<String> {
+        let left = self.suggestions_left.get();
+        if count > left {
+            self.suggestions_left.set(0);
+            return None;
+        }
+        self.suggestions_left.set(left - count);
+        suggest(name, candidates)
+    }
+
     fn unknown_key(&mut self, key: &Ident, block: &'static str, keys: &[&'static str]) {
         self.errors.push(CheckError::UnknownKey {
             span: key.span,
@@ -315,11 +349,19 @@ impl<'a> Checker<'a> {
 
 /// The candidate nearest to `name`, if any is near enough to be a typo.
 /// Ties go to the alphabetically first, so suggestions are deterministic.
+/// Names longer than [`MAX_SUGGESTED_LEN`] get none: the edit distance
+/// costs the product of the lengths.
 pub fn suggest<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> Option<String> {
-    let limit = (name.chars().count() / 3).max(1);
+    let length = name.chars().count();
+    if length > MAX_SUGGESTED_LEN {
+        return None;
+    }
+    let limit = (length / 3).max(1);
     candidates
         .into_iter()
-        .filter(|c| *c != name)
+        // The distance is at least the difference in length.
+        .filter(|c| *c != name && c.len() <= 4 * MAX_SUGGESTED_LEN)
+        .filter(|c| c.chars().count().abs_diff(length) <= limit)
         .map(|c| (strsim::damerau_levenshtein(name, c), c))
         .filter(|(distance, _)| *distance <= limit)
         .min()

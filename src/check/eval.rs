@@ -437,7 +437,12 @@ impl<'a> Checker<'a> {
     }
 
     /// The value of the global const `name`, evaluated once.
-    fn constant(&mut self, name: &'a str, init: &'a Expr, span: Span) -> Option<Constant> {
+    pub(super) fn constant(
+        &mut self,
+        name: &'a str,
+        init: &'a Expr,
+        span: Span,
+    ) -> Option<Constant> {
         if let Some(done) = self.consts.get(name) {
             return done.clone();
         }

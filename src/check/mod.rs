@@ -179,6 +179,7 @@ impl<'a> Checker<'a> {
                     Item::Fn(def) => {
                         checker.generic_check(def, def.name.span);
                     }
+                    Item::Const { name, value } => checker.check_const(name, value),
                     _ => {}
                 }
             }
@@ -277,6 +278,18 @@ impl<'a> Checker<'a> {
             range: bounds,
             span: name.span,
         });
+    }
+
+    /// Evaluates a const once, so that its errors are reported even when
+    /// nothing uses it (as a function's are by its generic check).
+    fn check_const(&mut self, name: &'a Ident, value: &'a Expr) {
+        let defined_here = self
+            .globals
+            .get(name.node.as_str())
+            .is_some_and(|g| g.span == name.span);
+        if defined_here {
+            self.constant(&name.node, value, name.span);
+        }
     }
 
     /// The `key = value` members of a block, with unknown and repeated keys

@@ -6,6 +6,8 @@
 //! [`Sources`] they point into. Out: rendered text or JSON values. The
 //! wording of every message lives in this file.
 
+mod excerpt;
+
 use codespan_reporting::diagnostic::{Diagnostic, Label, Severity};
 use codespan_reporting::files::{Files, SimpleFiles};
 use codespan_reporting::term;
@@ -19,7 +21,13 @@ use crate::syntax::SyntaxError;
 #[derive(Default)]
 pub struct Sources {
     files: SimpleFiles<String, String>,
+    /// Per file, how many chars precede every [`CHAR_CHECKPOINT`]-th byte,
+    /// so that a column is found in bounded time on a line of any length.
+    char_counts: Vec<Vec<usize>>,
 }
+
+/// The spacing, in bytes, of [`Sources`]'s char counts.
+const CHAR_CHECKPOINT: usize = 4096;
 
 impl Sources {
     pub fn new() -> Self {
@@ -27,6 +35,11 @@ impl Sources {
     }
 
     pub fn add(&mut self, name: String, text: String) -> FileId {
+        let mut counts = vec![0];
+        for chunk in text.as_bytes().chunks(CHAR_CHECKPOINT) {
+            counts.push(counts.last().unwrap() + chars_in(chunk));
+        }
+        self.char_counts.push(counts);
         self.files.add(name, text)
     }
 
@@ -43,10 +56,28 @@ impl Sources {
 
     /// 1-based line and column (in characters) of a byte offset.
     pub fn line_column(&self, file: FileId, offset: u32) -> (usize, usize) {
-        self.files
-            .location(file, offset as usize)
-            .map_or((1, 1), |l| (l.line_number, l.column_number))
+        let offset = offset as usize;
+        let (Ok(line), Some(text)) = (self.files.line_index(file, offset), self.text(file)) else {
+            return (1, 1);
+        };
+        let line_start = self.files.line_range(file, line).map_or(0, |r| r.start);
+        let column =
+            self.chars_before(file, text, offset) - self.chars_before(file, text, line_start);
+        (line + 1, column + 1)
     }
+
+    /// How many chars of `file` (whose text is `text`) start before byte `offset`.
+    fn chars_before(&self, file: FileId, text: &str, offset: usize) -> usize {
+        let offset = offset.min(text.len());
+        let checkpoint = offset / CHAR_CHECKPOINT;
+        let counted = self.char_counts[file][checkpoint];
+        counted + chars_in(&text.as_bytes()[checkpoint * CHAR_CHECKPOINT..offset])
+    }
+}
+
+/// The chars that start in `bytes` of UTF-8: every byte but continuation bytes.
+fn chars_in(bytes: &[u8]) -> usize {
+    bytes.iter().filter(|&&b| (b as i8) >= -0x40).count()
 }
 
 /// Anything a phase found wrong (or worth a warning).
@@ -495,8 +526,14 @@ pub fn render(sources: &Sources, problems: &[Problem]) -> String {
     let config = term::Config::default();
     let mut out = String::new();
     for problem in problems {
+        let diagnostic = problem.to_diagnostic();
         // Rendering only fails on spans outside their file, which the phases never make.
-        let _ = term::emit_to_string(&mut out, &config, &sources.files, &problem.to_diagnostic());
+        let _ = if excerpt::needs_excerpts(sources, &diagnostic) {
+            let (excerpts, diagnostic) = excerpt::excerpt(sources, diagnostic);
+            term::emit_to_string(&mut out, &config, &excerpts, &diagnostic)
+        } else {
+            term::emit_to_string(&mut out, &config, &sources.files, &diagnostic)
+        };
     }
     out
 }

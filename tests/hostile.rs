@@ -144,6 +144,20 @@ fn generated_hostile_scenes_end_as_expected() {
     let diagnostics = ends_as_expected(&scene("misspelt_20000", body), Expect::Error);
     assert_eq!(diagnostics.unwrap().matches("unknown name").count(), 20_000);
 
+    // Thousands of errors on one line of a megabyte: each diagnostic quotes
+    // a window of the line, so the report grows with the errors, not with
+    // errors times the line.
+    let lets: String = (0..40_000).map(|i| format!("let a{i} = u{i}; ")).collect();
+    let body = format!("surface s {{ f(p) = {{ {lets} length(p) - 1 }}; domain = box(-2, 2); }}\n");
+    let diagnostics = ends_as_expected(&scene("errors_on_a_long_line", body), Expect::Error);
+    let diagnostics = diagnostics.unwrap();
+    assert_eq!(diagnostics.matches("unknown name").count(), 40_000);
+    assert!(
+        diagnostics.len() < 40_000 * 600,
+        "{} bytes",
+        diagnostics.len()
+    );
+
     // A name of a million characters, misspelt: no quadratic edit distance.
     let long = "n".repeat(1 << 20);
     let body = format!(

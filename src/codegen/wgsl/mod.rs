@@ -13,14 +13,15 @@
 //!
 //! Invariants:
 //! - Only the fields and the number of surfaces and lights are compiled
-//!   in. Params, camera, rotations, materials and lights are read from
-//!   uniform buffers and the trees from a storage buffer, so changing any
-//!   of them needs no new shader; params sit four to a `vec4` slot.
+//!   in. Params, camera, rotations, materials, lights and the trees are
+//!   read from read-only storage buffers (never uniform ones: raycast.wgsl
+//!   says why), so changing any of them needs no new shader; params sit
+//!   four to a `vec4` slot.
 //! - One `let` per node used more than once (the DAG, not a tree); a node
 //!   used once is inlined, with the parentheses WGSL's precedence needs,
 //!   unless the line would pass [`MAX_EXPR_LEN`].
 //! - Constants are f32 literals; those that are infinite or NaN in f32,
-//!   which WGSL cannot write, are read from the frame uniform.
+//!   which WGSL cannot write, are read from the frame buffer.
 //! - The DAG is walked in arena order, never recursively; names come from a
 //!   [`Namer`] in scene order, so the text depends only on the scene.
 //! - Every shader is checked by [`validate`] (naga's WGSL front end and
@@ -193,7 +194,7 @@ pub fn param_slots(count: usize) -> usize {
     count.div_ceil(4).max(1)
 }
 
-/// The `Light` slots of the lights uniform: at least one, since a WGSL
+/// The `Light` slots of the lights buffer: at least one, since a WGSL
 /// array cannot be empty (`frame.light_count` says how many are lights).
 pub fn light_slots(count: usize) -> usize {
     count.max(1)

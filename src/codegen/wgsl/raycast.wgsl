@@ -60,11 +60,15 @@ struct Light {
     color: vec4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> frame: Frame;
-@group(0) @binding(1) var<uniform> tile: Tile;
-@group(0) @binding(2) var<uniform> params: array<vec4<f32>, PARAM_SLOTS>;
-@group(0) @binding(3) var<uniform> surfaces: array<Surface, SURFACE_COUNT>;
-@group(0) @binding(4) var<uniform> lights: array<Light, LIGHT_SLOTS>;
+// Every buffer is storage, none uniform: Mesa's lavapipe specializes a
+// shader on the uniform values it branches on, recompiling it at every
+// dispatch and keeping each variant until the pipeline is dropped (about
+// 0.6 MB a tile, issue 9); it never does that for storage buffers.
+@group(0) @binding(0) var<storage, read> frame: Frame;
+@group(0) @binding(1) var<storage, read> tile: Tile;
+@group(0) @binding(2) var<storage, read> params: array<vec4<f32>, PARAM_SLOTS>;
+@group(0) @binding(3) var<storage, read> surfaces: array<Surface, SURFACE_COUNT>;
+@group(0) @binding(4) var<storage, read> lights: array<Light, LIGHT_SLOTS>;
 // Every surface's 16-tree, level after level, three words a cell: the
 // index of its first kept child, the mask of its kept children (bit c is
 // child c, whose bit a says "upper half along axis a"; kept children are

@@ -7,7 +7,7 @@ struct Sampling {
     count: u32,
 }
 
-@group(0) @binding(7) var<uniform> sampling: Sampling;
+@group(0) @binding(7) var<storage, read> sampling: Sampling;
 @group(0) @binding(8) var<storage, read> sample_points: array<vec4<f32>>;
 // Per point: (F, 0, 0, 0), then the gradient.
 @group(0) @binding(9) var<storage, read_write> sample_values: array<vec4<f32>>;

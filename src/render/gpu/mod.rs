@@ -7,7 +7,7 @@
 //!
 //! Lifetime: a [`GpuRenderer`] owns the device, the pipeline and every
 //! buffer, and keeps them between frames. Each [`GpuRenderer::render`]
-//! writes the frame uniform (camera, settings); the tree cells and the
+//! writes the frame buffer (camera, settings); the tree cells and the
 //! params are uploaded only when the renderer's trees were rebuilt (a
 //! param changed); the lights, the shader and the pipeline are made once,
 //! in [`GpuRenderer::new`].
@@ -73,7 +73,7 @@ pub enum GpuError {
     TreeTooLarge { bytes: u64, limit: u64 },
     /// The fields are too large to compile into a shader in reasonable time.
     FieldTooLarge { nodes: usize },
-    /// The surfaces do not fit in one uniform buffer.
+    /// The surfaces do not fit in one storage buffer binding.
     TooManySurfaces { surfaces: usize, limit: usize },
     /// An error the device reported while building or running.
     Runtime(String),
@@ -292,11 +292,12 @@ impl GpuRenderer {
                 mapped_at_creation: false,
             })
         };
-        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        // Inputs are storage buffers, never uniform ones (raycast.wgsl says why).
+        let input = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
         let struct_size = |name: &str| u64::from(StructBytes::new(&module, name).size());
         let output_size = u64::from(TILE_SIDE * TILE_SIDE) * PIXEL_BYTES;
         let surfaces_size = struct_size("Surface") * scene.surfaces.len() as u64;
-        let limit = gpu.device.limits().max_uniform_buffer_binding_size;
+        let limit = gpu.device.limits().max_storage_buffer_binding_size;
         if surfaces_size > limit {
             return Err(GpuError::TooManySurfaces {
                 surfaces: scene.surfaces.len(),
@@ -304,18 +305,14 @@ impl GpuRenderer {
             });
         }
         let renderer = GpuRenderer {
-            frame: buffer("frame", struct_size("Frame"), uniform),
-            tile: buffer("tile", struct_size("Tile"), uniform),
-            params: buffer(
-                "params",
-                16 * param_slots(scene.params.len()) as u64,
-                uniform,
-            ),
-            surfaces: buffer("surfaces", surfaces_size, uniform),
+            frame: buffer("frame", struct_size("Frame"), input),
+            tile: buffer("tile", struct_size("Tile"), input),
+            params: buffer("params", 16 * param_slots(scene.params.len()) as u64, input),
+            surfaces: buffer("surfaces", surfaces_size, input),
             lights: buffer(
                 "lights",
                 struct_size("Light") * light_slots(scene.lights.len()) as u64,
-                uniform,
+                input,
             ),
             cells: None,
             output: buffer(
@@ -575,15 +572,15 @@ impl GpuRenderer {
 }
 
 /// The bindings of raycast.wgsl, in its order: the frame, tile, params,
-/// surfaces and lights uniforms, the cells (read-only storage) and the
-/// pixels (read-write storage). Explicit, because a layout derived from
+/// surfaces, lights and cells (read-only storage, never uniform: see
+/// raycast.wgsl) and the pixels (read-write storage). Explicit, because a layout derived from
 /// the shader would drop the params of a scene without any.
 const RAY_CAST_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
-    (0, wgpu::BufferBindingType::Uniform),
-    (1, wgpu::BufferBindingType::Uniform),
-    (2, wgpu::BufferBindingType::Uniform),
-    (3, wgpu::BufferBindingType::Uniform),
-    (4, wgpu::BufferBindingType::Uniform),
+    (0, wgpu::BufferBindingType::Storage { read_only: true }),
+    (1, wgpu::BufferBindingType::Storage { read_only: true }),
+    (2, wgpu::BufferBindingType::Storage { read_only: true }),
+    (3, wgpu::BufferBindingType::Storage { read_only: true }),
+    (4, wgpu::BufferBindingType::Storage { read_only: true }),
     (5, wgpu::BufferBindingType::Storage { read_only: true }),
     (6, wgpu::BufferBindingType::Storage { read_only: false }),
 ];
@@ -612,7 +609,7 @@ fn bind_group_layout(
     })
 }
 
-/// `params` as f32s in `slots` vec4 slots, the params uniform's bytes.
+/// `params` as f32s in `slots` vec4 slots, the params buffer's bytes.
 fn param_bytes(slots: usize, params: &[f64]) -> Vec<u8> {
     let mut bytes = vec![0u8; 16 * slots];
     for (slot, value) in bytes.chunks_exact_mut(4).zip(params) {

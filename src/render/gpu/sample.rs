@@ -14,12 +14,13 @@ use super::{bind_group_layout, param_bytes, GpuError, GpuRenderer};
 use crate::codegen::wgsl::{param_slots, SAMPLE_ENTRY_POINT};
 
 /// The sampler's bindings in sample.wgsl: the frame (for the constants
-/// WGSL cannot write) and params uniforms, the sampling uniform, the points
-/// and the values.
+/// WGSL cannot write), the params, the sampling header and the points
+/// (read-only storage, like every input: raycast.wgsl says why), and the
+/// values.
 const SAMPLE_BINDINGS: [(u32, wgpu::BufferBindingType); 5] = [
-    (0, wgpu::BufferBindingType::Uniform),
-    (2, wgpu::BufferBindingType::Uniform),
-    (7, wgpu::BufferBindingType::Uniform),
+    (0, wgpu::BufferBindingType::Storage { read_only: true }),
+    (2, wgpu::BufferBindingType::Storage { read_only: true }),
+    (7, wgpu::BufferBindingType::Storage { read_only: true }),
     (8, wgpu::BufferBindingType::Storage { read_only: true }),
     (9, wgpu::BufferBindingType::Storage { read_only: false }),
 ];
@@ -65,15 +66,15 @@ impl GpuRenderer {
                 gpu.queue.write_buffer(&buffer, 0, bytes);
                 buffer
             };
-            let uniform = wgpu::BufferUsages::UNIFORM;
+            let input = wgpu::BufferUsages::STORAGE;
             let buffers = [
-                upload("frame", &frame.bytes, uniform),
+                upload("frame", &frame.bytes, input),
                 upload(
                     "params",
                     &param_bytes(param_slots(params.len()), params),
-                    uniform,
+                    input,
                 ),
-                upload("sampling", &sampling.bytes, uniform),
+                upload("sampling", &sampling.bytes, input),
                 upload("points", &point_bytes, wgpu::BufferUsages::STORAGE),
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("values"),

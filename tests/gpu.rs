@@ -9,7 +9,7 @@ mod common;
 use glam::DVec4;
 use imp4::deriv::gradient;
 use imp4::ir::Scene;
-use imp4::render::gpu::{tile_side, GpuRenderer, TILE_SAMPLE_BUDGET, TILE_SIDE};
+use imp4::render::gpu::{tile_side, GpuRenderer, RayWork, TILE_SIDE, TILE_WORK_BUDGET};
 use imp4::render::image::pixels_within;
 use imp4::render::{Overrides, Picture, Renderer};
 
@@ -130,19 +130,77 @@ fn images_of_several_tiles_are_stitched_in_place() {
         ..Overrides::default()
     };
     let renderer = Renderer::new(&scene, scene.default_params(), overrides).unwrap();
-    assert_eq!(GpuRenderer::tile_count(&renderer), 4);
     let mut backend = GpuRenderer::new(gpu, &scene).unwrap();
+    assert_eq!(backend.tile_count(&renderer), 4);
     let picture = backend.render(&renderer, &|| ()).unwrap();
     assert_parity("300x270", &picture, &renderer.render_cpu(&|| ()).0);
 }
 
 #[test]
-fn many_samples_make_small_tiles() {
-    assert_eq!(tile_side(96), TILE_SIDE);
+fn tiles_shrink_as_rays_cost_more() {
     assert_eq!(tile_side(1), TILE_SIDE);
-    assert_eq!(tile_side(100_000), 8);
-    let side = tile_side(1000);
-    assert!(side.is_multiple_of(8) && u64::from(side * side) * 1000 <= TILE_SAMPLE_BUDGET);
+    assert_eq!(tile_side(TILE_WORK_BUDGET / (256 * 256)), TILE_SIDE);
+    assert_eq!(tile_side(u64::MAX), 1);
+    for work in [50_000, 1_000_000, 10_000_000, TILE_WORK_BUDGET / 9] {
+        let side = tile_side(work);
+        assert!(side < TILE_SIDE && u64::from(side * side) * work <= TILE_WORK_BUDGET);
+        assert!(side < 8 || side.is_multiple_of(8), "{work}: {side}");
+    }
+}
+
+/// The work estimate grows with everything that makes a ray cost:
+/// samples, bisection steps, tree depth, field size and surfaces.
+#[test]
+fn a_ray_s_work_counts_samples_bisection_depth_nodes_and_surfaces() {
+    let scene = load("examples/hypersphere.imp4");
+    let work = RayWork::new(&scene);
+    let per_ray = |scene: &Scene, overrides: Overrides| {
+        let renderer = Renderer::new(scene, scene.default_params(), overrides).unwrap();
+        RayWork::new(scene).per_ray(renderer.prepared())
+    };
+    let base = Overrides {
+        tree_depth: Some(2),
+        samples: Some(64),
+        ..Overrides::default()
+    };
+    let plain = per_ray(&scene, base);
+    let more_samples = per_ray(
+        &scene,
+        Overrides {
+            samples: Some(640),
+            ..base
+        },
+    );
+    let deeper = per_ray(
+        &scene,
+        Overrides {
+            tree_depth: Some(4),
+            ..base
+        },
+    );
+    assert!(
+        more_samples > plain && deeper > plain,
+        "{plain} {more_samples} {deeper}"
+    );
+    let mut bisecting = scene.clone();
+    bisecting.render.bisection += 10;
+    assert!(per_ray(&bisecting, base) > plain);
+
+    let mut doubled = scene.clone();
+    doubled.surfaces.push(scene.surfaces[0].clone());
+    assert_eq!(RayWork::new(&doubled).nodes.len(), 2);
+    assert!(per_ray(&doubled, base) > plain);
+    assert!(
+        work.nodes[0].0 > 1 && work.nodes[0].1 > 1,
+        "{:?}",
+        work.nodes
+    );
+
+    // The hostile scene: 100000 samples get tiles far below 256.
+    let hostile = load("tests/hostile/gpu_samples_100000.imp4");
+    let renderer = Renderer::new(&hostile, vec![], Overrides::default()).unwrap();
+    let side = tile_side(RayWork::new(&hostile).per_ray(renderer.prepared()));
+    assert!(side < 64, "{side}");
 }
 
 /// Every builtin (tests/scenes/builtins.imp4) and every stdlib shape

@@ -249,3 +249,57 @@ fn set_changes_the_picture_and_keeps_emit() {
     assert!(emit.status.success());
     assert!(!dir.path().join("hypersphere.png").exists());
 }
+
+/// A tile past its time limit (`IMP4_GPU_TIMEOUT_MS=1`, against 100000
+/// samples a ray on 8 x 8 pixels, far more than a millisecond's work on
+/// any GPU): `--backend gpu` stops with exit code 2 and says so, and
+/// `auto` says so and renders on the CPU.
+#[test]
+fn a_tile_past_its_time_limit_stops_gpu_and_auto_renders_on_the_cpu() {
+    if common::gpu_or_skip().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let scene = format!(
+        "{}/tests/hostile/gpu_samples_100000.imp4",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let run = |backend: &str| {
+        imp4c_command(
+            &[
+                &scene,
+                "--width",
+                "8",
+                "--height",
+                "8",
+                "--backend",
+                backend,
+            ],
+            dir.path(),
+        )
+        .env("IMP4_GPU_TIMEOUT_MS", "1")
+        .output()
+        .unwrap()
+    };
+    let png = dir.path().join("gpu_samples_100000.png");
+    let gpu = run("gpu");
+    assert_eq!(gpu.status.code(), Some(2), "{}", stderr(&gpu));
+    assert!(
+        stderr(&gpu).contains("error: the GPU did not finish a tile within 0.001 s"),
+        "{}",
+        stderr(&gpu)
+    );
+    assert!(!png.exists());
+
+    let auto = run("auto");
+    assert!(auto.status.success(), "{}", stderr(&auto));
+    let text = stderr(&auto);
+    assert!(
+        text.contains("note: the GPU did not finish a tile within 0.001 s")
+            && text.contains("note: rendering on the CPU instead"),
+        "{text}"
+    );
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+    let info = decoder.read_info().unwrap().info().clone();
+    assert_eq!((info.width, info.height), (8, 8));
+}

@@ -76,7 +76,7 @@ fn check_depths(scene: &Scene, picture: &Picture) -> usize {
             let oc = ray.origin - centre;
             let along = oc.dot(ray.dir);
             let miss_distance = (oc - along * ray.dir).length();
-            let depth = picture.depth[(j * picture.width + i) as usize];
+            let depth = f64::from(picture.depth[picture.index(i, j)]);
             if miss_distance < 0.9 * RADIUS {
                 let exact = -along - (along * along - oc.length_squared() + RADIUS * RADIUS).sqrt();
                 assert!(
@@ -128,7 +128,7 @@ fn diffuse_light(backend: Backend) {
     let view = renderer.prepared().view;
     let centre = world_centre(&scene);
     let mut checked = 0;
-    for (index, &depth) in picture.depth.iter().enumerate() {
+    for (index, depth) in picture.depth.iter().map(|&d| f64::from(d)).enumerate() {
         if !depth.is_finite() {
             continue;
         }
@@ -161,7 +161,7 @@ render { width = 32; height = 32; }";
     let renderer = Renderer::new(&scene, vec![], Overrides::default()).unwrap();
     let view = renderer.prepared().view;
     let mut checked = 0;
-    for (index, &depth) in picture.depth.iter().enumerate() {
+    for (index, depth) in picture.depth.iter().map(|&d| f64::from(d)).enumerate() {
         let ray = view.ray(index as u32 % 32, index as u32 / 32);
         let along = ray.origin.dot(ray.dir);
         let discriminant = along * along - ray.origin.length_squared() + 1.0;

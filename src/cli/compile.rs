@@ -10,7 +10,7 @@ use crate::deriv::gradient;
 use crate::ir::{infix, print_scene, Axis, Scene};
 
 use super::render::{render_command, RenderArgs};
-use super::{load_scene, EXIT_INTERNAL};
+use super::{internal_error, load_scene, EXIT_INTERNAL};
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Emit {
@@ -49,7 +49,11 @@ pub fn compile_command(args: &CompileArgs) -> u8 {
         Some(Emit::Wgsl) => {
             let shader = emit_wgsl(&scene, Some(&args.scene));
             if let Err(invalid) = validate(&shader) {
-                eprintln!("error: {invalid}");
+                eprintln!(
+                    "{}\n{}",
+                    internal_error("the generated WGSL does not validate"),
+                    invalid.diagnostic
+                );
                 return EXIT_INTERNAL;
             }
             print!("{shader}");

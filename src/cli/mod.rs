@@ -31,6 +31,12 @@ pub const EXIT_USAGE: u8 = 2;
 /// A bug in imp4 itself (a generated shader that does not validate).
 pub const EXIT_INTERNAL: u8 = 3;
 
+/// The line an internal error (a bug in imp4, exit code
+/// [`EXIT_INTERNAL`]) is reported with.
+pub fn internal_error(message: &str) -> String {
+    format!("internal error: {message} (this is a bug in imp4; please report it)")
+}
+
 /// Checks the scene at `path`, printing its diagnostics on stderr; the
 /// exit code to stop with when there is no scene to work on.
 fn load_scene(path: &Path) -> Result<Scene, u8> {

@@ -6,6 +6,15 @@
 //! known ones), a value out of its range, a size of 0 or over
 //! [`MAX_SIZE`], an unwritable output — is exit code 2 before the tree or
 //! any ray is computed.
+//!
+//! The GPU backend's failures ([`gpu_failure`]): a generated shader that
+//! naga rejects is a bug in imp4, exit code 3 whatever `--backend` says;
+//! any other is exit code 2 with `--backend gpu`, and with `auto` a note
+//! (no adapter, a tile past its time limit) or a warning, then a CPU render.
+//!
+//! Memory: the picture, [`Picture::BYTES_PER_PIXEL`] bytes a pixel, and a
+//! working set that does not grow with the image (a tile, a row); the PNG
+//! and PFM are encoded row by row into their temporary files.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -17,11 +26,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::check::{MAX_IMAGE_SIDE, MAX_SAMPLES, MAX_TREE_DEPTH};
 use crate::ir::Scene;
 use crate::render::gpu::{Gpu, GpuError, GpuRenderer};
-use crate::render::image::{check_writable, pfm_bytes, png_bytes, write_atomic};
+use crate::render::image::{check_writable, write_atomic, write_pfm, write_png};
 use crate::render::{Overrides, Picture, Renderer};
 
 use super::params::param_values;
-use super::{EXIT_INTERNAL, EXIT_USAGE};
+use super::{internal_error, EXIT_INTERNAL, EXIT_USAGE};
 
 /// The largest width or height, as in the language's `render` block.
 pub const MAX_SIZE: u32 = MAX_IMAGE_SIDE;
@@ -69,15 +78,17 @@ pub fn render_command(args: &RenderArgs, scene: &Scene, scene_path: &Path) -> u8
     match run(args, scene, scene_path) {
         Ok(()) => 0,
         Err(failure) => {
-            eprintln!("error: {}", failure.message);
+            eprintln!("{}", failure.message);
             failure.code
         }
     }
 }
 
 /// Why a render stopped, and the exit code that says so.
+#[derive(Debug, PartialEq, Eq)]
 struct Failure {
     code: u8,
+    /// The whole report, `error: ...` or `internal error: ...`.
     message: String,
 }
 
@@ -85,21 +96,50 @@ impl From<String> for Failure {
     fn from(message: String) -> Failure {
         Failure {
             code: EXIT_USAGE,
-            message,
+            message: format!("error: {message}"),
         }
     }
 }
 
-impl From<GpuError> for Failure {
-    fn from(error: GpuError) -> Failure {
-        let code = match error {
-            GpuError::InvalidShader(_) => EXIT_INTERNAL,
-            _ => EXIT_USAGE,
-        };
-        Failure {
-            code,
-            message: error.to_string(),
+/// What the GPU backend's failure makes of a render.
+#[derive(Debug, PartialEq, Eq)]
+enum GpuFailure {
+    /// Stop with this failure.
+    Stop(Failure),
+    /// Say this on stderr, then render on the CPU.
+    FallBack(String),
+}
+
+/// What `error` means with `backend` (`Gpu` or `Auto`): a shader naga
+/// rejects stops every render as an internal error (exit code 3); with
+/// `gpu` any other error stops it (exit code 2); with `auto` the render
+/// goes on on the CPU after a note (no adapter, a tile past its time
+/// limit: the machine's limits) or a warning (the GPU refused the scene).
+fn gpu_failure(error: GpuError, backend: Backend) -> GpuFailure {
+    if let GpuError::InvalidShader(invalid) = &error {
+        return GpuFailure::Stop(Failure {
+            code: EXIT_INTERNAL,
+            message: format!(
+                "{}\n{}",
+                internal_error("the generated WGSL does not validate"),
+                invalid.diagnostic
+            ),
+        });
+    }
+    match (backend, &error) {
+        (Backend::Auto, GpuError::NoAdapter) => {
+            GpuFailure::FallBack("note: no GPU adapter found; rendering on the CPU".to_string())
         }
+        (Backend::Auto, GpuError::Timeout { .. }) => {
+            GpuFailure::FallBack(format!("note: {error}\nnote: rendering on the CPU instead"))
+        }
+        (Backend::Auto, _) => GpuFailure::FallBack(format!(
+            "warning: {error}\nnote: rendering on the CPU instead"
+        )),
+        _ => GpuFailure::Stop(Failure {
+            code: EXIT_USAGE,
+            message: format!("error: {error}"),
+        }),
     }
 }
 
@@ -130,24 +170,22 @@ fn run(args: &RenderArgs, scene: &Scene, scene_path: &Path) -> Result<(), Failur
 
     let picture = match args.backend {
         Backend::Cpu => render_on_cpu(&renderer, args.verbose),
-        Backend::Gpu => render_on_gpu(scene, &renderer, args.verbose)?,
-        Backend::Auto => match render_on_gpu(scene, &renderer, args.verbose) {
+        Backend::Gpu | Backend::Auto => match render_on_gpu(scene, &renderer, args.verbose) {
             Ok(picture) => picture,
-            Err(GpuError::NoAdapter) => {
-                eprintln!("note: no GPU adapter found; rendering on the CPU");
-                render_on_cpu(&renderer, args.verbose)
-            }
-            Err(error) => {
-                eprintln!("warning: {error}\nnote: rendering on the CPU instead");
-                render_on_cpu(&renderer, args.verbose)
-            }
+            Err(error) => match gpu_failure(error, args.backend) {
+                GpuFailure::Stop(failure) => return Err(failure),
+                GpuFailure::FallBack(message) => {
+                    eprintln!("{message}");
+                    render_on_cpu(&renderer, args.verbose)
+                }
+            },
         },
     };
 
-    let png = png_bytes(&picture).map_err(|e| format!("cannot encode the PNG: {e}"))?;
-    write_atomic(&output, &png).map_err(|e| format!("cannot write {}: {e}", output.display()))?;
+    write_atomic(&output, |out| write_png(out, &picture))
+        .map_err(|e| format!("cannot write {}: {e}", output.display()))?;
     if let Some(depth) = &args.depth {
-        write_atomic(depth, &pfm_bytes(&picture))
+        write_atomic(depth, |out| write_pfm(out, &picture))
             .map_err(|e| format!("cannot write {}: {e}", depth.display()))?;
     }
     if args.verbose {
@@ -180,7 +218,7 @@ fn render_on_gpu(scene: &Scene, renderer: &Renderer, verbose: bool) -> Result<Pi
     }
     let mut backend = GpuRenderer::new(gpu, scene)?;
     let (width, height) = renderer.size();
-    let tiles = progress_bar(Some(GpuRenderer::tile_count(renderer)), "rendering tiles");
+    let tiles = progress_bar(Some(backend.tile_count(renderer)), "rendering tiles");
     let picture = backend.render(renderer, &|| tiles.inc(1))?;
     tiles.finish_and_clear();
     if verbose {
@@ -226,4 +264,68 @@ fn progress_bar(length: Option<u64>, message: &'static str) -> ProgressBar {
     };
     bar.set_message(message);
     bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::codegen::wgsl::InvalidShader;
+    use std::time::Duration;
+
+    #[test]
+    fn a_shader_naga_rejects_is_an_internal_error_on_every_backend() {
+        let invalid = || {
+            GpuError::InvalidShader(InvalidShader {
+                diagnostic: "error: no such type `vec5`".to_string(),
+            })
+        };
+        for backend in [Backend::Gpu, Backend::Auto] {
+            let GpuFailure::Stop(failure) = gpu_failure(invalid(), backend) else {
+                panic!("{backend:?} falls back on an invalid shader");
+            };
+            assert_eq!(failure.code, EXIT_INTERNAL);
+            assert_eq!(
+                failure.message,
+                "internal error: the generated WGSL does not validate \
+                 (this is a bug in imp4; please report it)\nerror: no such type `vec5`"
+            );
+        }
+    }
+
+    #[test]
+    fn auto_falls_back_on_the_machine_s_limits_and_gpu_stops() {
+        let timeout = || GpuError::Timeout {
+            limit: Duration::from_millis(1500),
+        };
+        let GpuFailure::FallBack(note) = gpu_failure(timeout(), Backend::Auto) else {
+            panic!("auto stops on a timeout");
+        };
+        assert!(
+            note.starts_with("note: the GPU did not finish a tile within 1.5 s"),
+            "{note}"
+        );
+        assert!(
+            note.ends_with("note: rendering on the CPU instead"),
+            "{note}"
+        );
+        for error in [
+            timeout(),
+            GpuError::NoAdapter,
+            GpuError::Runtime("lost".into()),
+        ] {
+            let GpuFailure::Stop(failure) = gpu_failure(error, Backend::Gpu) else {
+                panic!("gpu falls back");
+            };
+            assert_eq!(failure.code, EXIT_USAGE);
+            assert!(
+                failure.message.starts_with("error: "),
+                "{}",
+                failure.message
+            );
+        }
+        assert!(matches!(
+            gpu_failure(GpuError::Runtime("lost".into()), Backend::Auto),
+            GpuFailure::FallBack(warning) if warning.starts_with("warning: ")
+        ));
+    }
 }

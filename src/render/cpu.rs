@@ -3,6 +3,9 @@
 //!
 //! In: a [`Prepared`] scene and a factory of per-worker evaluators (one per
 //! surface, in the surfaces' order). Out: the [`Picture`] and the counts.
+//! Each row is written straight into the picture, so a render holds the
+//! picture's [`Picture::BYTES_PER_PIXEL`] bytes a pixel and nothing more
+//! that grows with the image.
 //!
 //! A ray walks each surface's 16-tree as the module [`crate::render`]
 //! says, with a fixed array of one cursor per level (at most
@@ -42,43 +45,41 @@ where
     M: Fn() -> Vec<E> + Sync + Send,
 {
     let (width, height) = (prepared.view.width, prepared.view.height);
-    let rows: Vec<(Vec<(Color, f64)>, RenderStats)> = (0..height)
-        .into_par_iter()
+    let mut picture = Picture::new(width, height, prepared.settings.background);
+    let row_length = (width as usize).max(1);
+    let stats = picture
+        .color
+        .par_chunks_mut(row_length)
+        .zip(picture.depth.par_chunks_mut(row_length))
+        .enumerate()
         .map_init(
             || Worker {
                 prepared,
                 evaluators: make_evaluators(),
                 evaluations: 0,
             },
-            |worker, j| {
+            |worker, (j, (colors, depths))| {
                 let before = worker.evaluations;
-                let row: Vec<(Color, f64)> = (0..width).map(|i| worker.pixel(i, j)).collect();
-                let stats = RenderStats {
+                let mut hits = 0;
+                for (i, (color, depth)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
+                    let (c, t) = worker.pixel(i as u32, j as u32);
+                    hits += u64::from(t.is_finite());
+                    *color = c.as_vec3();
+                    *depth = t as f32;
+                }
+                progress();
+                RenderStats {
                     rays: u64::from(width),
                     evaluations: worker.evaluations - before,
-                    hits: row.iter().filter(|(_, depth)| depth.is_finite()).count() as u64,
-                };
-                progress();
-                (row, stats)
+                    hits,
+                }
             },
         )
-        .collect();
-    let mut picture = Picture {
-        width,
-        height,
-        color: Vec::with_capacity((width * height) as usize),
-        depth: Vec::with_capacity((width * height) as usize),
-    };
-    let mut stats = RenderStats::default();
-    for (row, row_stats) in rows {
-        for (color, depth) in row {
-            picture.color.push(color);
-            picture.depth.push(depth);
-        }
-        stats.rays += row_stats.rays;
-        stats.evaluations += row_stats.evaluations;
-        stats.hits += row_stats.hits;
-    }
+        .reduce(RenderStats::default, |a, b| RenderStats {
+            rays: a.rays + b.rays,
+            evaluations: a.evaluations + b.evaluations,
+            hits: a.hits + b.hits,
+        });
     (picture, stats)
 }
 

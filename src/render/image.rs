@@ -9,12 +9,19 @@
 //!   along the unit ray direction, `+inf` for a miss.
 //! - A file is written to a temporary file in the destination's folder and
 //!   renamed over it: a failed or interrupted write leaves any earlier
-//!   file untouched.
+//!   file untouched, and no half-written output.
+//! - Both formats are encoded a row at a time as they are written: beside
+//!   the picture, writing holds one row and the encoder's buffers, never
+//!   a copy of the whole image (8-bit, compressed or PFM).
 
-use std::io::{self, Write};
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use super::Picture;
+
+/// The PNG encoder's buffer before it compresses: a few rows, not the image.
+const PNG_CHUNK: usize = 1 << 16;
 
 /// The sRGB transfer function of a linear channel in [0, 1].
 pub fn srgb_encode(linear: f64) -> f64 {
@@ -35,60 +42,100 @@ pub fn srgb_decode(encoded: f64) -> f64 {
     }
 }
 
-/// The picture's colours as 8-bit sRGB, row 0 at the top.
+/// A linear colour as 8-bit sRGB.
+pub fn srgb8_pixel(color: glam::Vec3) -> [u8; 3] {
+    color
+        .to_array()
+        .map(|channel| (srgb_encode(f64::from(channel)) * 255.0).round() as u8)
+}
+
+/// The picture's colours as 8-bit sRGB, row 0 at the top; for tests (the
+/// writers encode a row at a time).
 pub fn srgb8(picture: &Picture) -> Vec<u8> {
-    picture
-        .color
-        .iter()
-        .flat_map(|c| c.to_array())
-        .map(|channel| (srgb_encode(channel) * 255.0).round() as u8)
-        .collect()
+    picture.color.iter().flat_map(|&c| srgb8_pixel(c)).collect()
 }
 
 /// How many pixels of two same-sized pictures are within `tolerance` of
 /// each other on every channel of their 8-bit sRGB encoding: how the
 /// backends are compared.
 pub fn pixels_within(a: &Picture, b: &Picture, tolerance: u8) -> usize {
-    srgb8(a)
-        .chunks_exact(3)
-        .zip(srgb8(b).chunks_exact(3))
-        .filter(|(p, q)| p.iter().zip(*q).all(|(x, y)| x.abs_diff(*y) <= tolerance))
+    a.color
+        .iter()
+        .zip(&b.color)
+        .filter(|(&p, &q)| {
+            let (p, q) = (srgb8_pixel(p), srgb8_pixel(q));
+            p.iter().zip(q).all(|(x, y)| x.abs_diff(y) <= tolerance)
+        })
         .count()
 }
 
-pub fn png_bytes(picture: &Picture) -> io::Result<Vec<u8>> {
-    let mut bytes = Vec::new();
-    let mut encoder = png::Encoder::new(&mut bytes, picture.width, picture.height);
+/// Encodes `picture` as an 8-bit sRGB PNG into `out`, a row at a time.
+pub fn write_png(out: impl Write, picture: &Picture) -> io::Result<()> {
+    let mut encoder = png::Encoder::new(out, picture.width, picture.height);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
     let mut writer = encoder.write_header().map_err(io::Error::other)?;
-    writer
-        .write_image_data(&srgb8(picture))
-        .map_err(io::Error::other)?;
-    writer.finish().map_err(io::Error::other)?;
+    {
+        let mut stream = writer
+            .stream_writer_with_size(PNG_CHUNK)
+            .map_err(io::Error::other)?;
+        let mut row = Vec::with_capacity(3 * picture.width as usize);
+        for (colors, _) in picture.rows() {
+            row.clear();
+            row.extend(colors.iter().flat_map(|&c| srgb8_pixel(c)));
+            stream.write_all(&row)?;
+        }
+        stream.finish().map_err(io::Error::other)?;
+    }
+    writer.finish().map_err(io::Error::other)
+}
+
+/// Writes `picture`'s depths as a PFM into `out`, a row at a time, bottom
+/// row first.
+pub fn write_pfm(mut out: impl Write, picture: &Picture) -> io::Result<()> {
+    write!(out, "Pf\n{} {}\n-1.0\n", picture.width, picture.height)?;
+    let mut row = Vec::with_capacity(4 * picture.width as usize);
+    for (_, depths) in picture.rows().rev() {
+        row.clear();
+        row.extend(depths.iter().flat_map(|depth| depth.to_le_bytes()));
+        out.write_all(&row)?;
+    }
+    out.flush()
+}
+
+/// The PNG's bytes in memory; for tests.
+pub fn png_bytes(picture: &Picture) -> io::Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    write_png(&mut bytes, picture)?;
     Ok(bytes)
 }
 
+/// The PFM's bytes in memory; for tests.
 pub fn pfm_bytes(picture: &Picture) -> Vec<u8> {
-    let mut bytes = format!("Pf\n{} {}\n-1.0\n", picture.width, picture.height).into_bytes();
-    let width = picture.width as usize;
-    for row in picture.depth.chunks(width.max(1)).rev() {
-        for &depth in row {
-            bytes.extend_from_slice(&(depth as f32).to_le_bytes());
-        }
-    }
+    let mut bytes = Vec::new();
+    write_pfm(&mut bytes, picture).expect("writing to memory cannot fail");
     bytes
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+/// Writes `path` through a temporary file in the same folder: `write`
+/// fills the file (buffered), which is then synced and renamed over
+/// `path`. On any error the temporary file is removed and `path` is left
+/// as it was.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<&File>) -> io::Result<()>,
+) -> io::Result<()> {
     let mut builder = tempfile::Builder::new();
     // A temporary file is private (0600); the picture it becomes is not.
     #[cfg(unix)]
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
-    let mut file = builder.tempfile_in(folder_of(path))?;
-    file.write_all(bytes)?;
+    let file = builder.tempfile_in(folder_of(path))?;
+    {
+        let mut out = BufWriter::with_capacity(1 << 16, file.as_file());
+        write(&mut out)?;
+        out.flush()?;
+    }
     file.as_file().sync_all()?;
     file.persist(path).map_err(|error| error.error)?;
     Ok(())
@@ -142,7 +189,7 @@ pub fn read_pfm(bytes: &[u8]) -> Option<(u32, u32, Vec<f32>)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec3;
+    use glam::Vec3;
 
     #[test]
     fn srgb_round_trips_and_clamps() {
@@ -158,13 +205,46 @@ mod tests {
         let picture = Picture {
             width: 2,
             height: 2,
-            color: vec![DVec3::ZERO; 4],
-            depth: vec![1.0, 2.0, 3.0, f64::INFINITY],
+            color: vec![Vec3::ZERO; 4],
+            depth: vec![1.0, 2.0, 3.0, f32::INFINITY],
         };
         let bytes = pfm_bytes(&picture);
         assert!(bytes.starts_with(b"Pf\n2 2\n-1.0\n"));
         assert_eq!(&bytes[12..16], &3.0f32.to_le_bytes());
         let (_, _, back) = read_pfm(&bytes).unwrap();
         assert_eq!(back, vec![1.0, 2.0, 3.0, f32::INFINITY]);
+    }
+
+    #[test]
+    fn png_rows_decode_to_the_srgb_colours() {
+        let picture = Picture {
+            width: 3,
+            height: 2,
+            color: (0..6).map(|k| Vec3::splat(k as f32 / 5.0)).collect(),
+            depth: vec![f32::INFINITY; 6],
+        };
+        let bytes = png_bytes(&picture).unwrap();
+        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+            .read_info()
+            .unwrap();
+        let mut decoded = vec![0; reader.output_buffer_size().unwrap()];
+        reader.next_frame(&mut decoded).unwrap();
+        assert_eq!(decoded, srgb8(&picture));
+    }
+
+    #[test]
+    fn a_failed_write_leaves_the_old_file_and_no_other() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.png");
+        std::fs::write(&path, b"old").unwrap();
+        let failed = write_atomic(&path, |out| {
+            out.write_all(b"half a picture")?;
+            Err(io::Error::other("the encoder failed"))
+        });
+        assert!(failed.is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), b"old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        write_atomic(&path, |out| out.write_all(b"new")).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"new");
     }
 }

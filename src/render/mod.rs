@@ -2,8 +2,8 @@
 //! the reference) and the GPU backend ([`gpu`], the same rules in WGSL).
 //!
 //! In: a checked [`Scene`], param values and [`Overrides`] from the command
-//! line. Out: a [`Picture`] (linear colours and depths, row 0 at the top)
-//! and [`RenderStats`].
+//! line. Out: a [`Picture`] (linear colours and depths, row 0 at the top,
+//! in f32: [`Picture::BYTES_PER_PIXEL`]) and [`RenderStats`].
 //!
 //! The rules, fixed here so that the CPU and GPU backends agree pixel for
 //! pixel (docs/language.md sections 2, 10, 13):
@@ -56,7 +56,7 @@ mod field;
 pub mod gpu;
 pub mod image;
 
-use glam::{DMat4, DVec3, DVec4};
+use glam::{DMat4, DVec3, DVec4, Vec3};
 
 use crate::ir::{Camera, Color, Domain, Light, Material, RenderSettings, Scene};
 use crate::tree16::{Tree16, TreeError};
@@ -113,15 +113,47 @@ pub struct Prepared {
     pub settings: RenderSettings,
 }
 
-/// Linear colours and ray depths, row-major, row 0 at the top.
+/// Linear colours and ray depths, row-major, row 0 at the top, in f32:
+/// [`Picture::BYTES_PER_PIXEL`] bytes a pixel, the most a render keeps per
+/// pixel on either backend. f32 loses nothing the outputs keep: the PNG
+/// has 8 bits a channel, the PFM f32 depths, and the GPU computes in f32.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Picture {
     pub width: u32,
     pub height: u32,
-    pub color: Vec<Color>,
-    /// Distance along the unit ray direction; `f64::INFINITY` for a miss.
-    pub depth: Vec<f64>,
+    pub color: Vec<Vec3>,
+    /// Distance along the unit ray direction; `f32::INFINITY` for a miss.
+    pub depth: Vec<f32>,
 }
+
+impl Picture {
+    /// Bytes a pixel: three f32 channels of colour and an f32 depth.
+    pub const BYTES_PER_PIXEL: usize = std::mem::size_of::<Vec3>() + std::mem::size_of::<f32>();
+
+    /// A `width` x `height` picture of `background` with no hits.
+    pub fn new(width: u32, height: u32, background: Color) -> Picture {
+        let pixels = width as usize * height as usize;
+        Picture {
+            width,
+            height,
+            color: vec![background.as_vec3(); pixels],
+            depth: vec![f32::INFINITY; pixels],
+        }
+    }
+
+    /// The index of pixel (i, j) (column, row) in `color` and `depth`.
+    pub fn index(&self, i: u32, j: u32) -> usize {
+        j as usize * self.width as usize + i as usize
+    }
+
+    /// The rows, top first: each row's colours and depths.
+    pub fn rows(&self) -> impl DoubleEndedIterator<Item = (&[Vec3], &[f32])> {
+        let width = (self.width as usize).max(1);
+        self.color.chunks(width).zip(self.depth.chunks(width))
+    }
+}
+
+const _: () = assert!(Picture::BYTES_PER_PIXEL == 16);
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RenderStats {

@@ -211,8 +211,7 @@ impl std::fmt::Display for InvalidShader {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "internal compiler error: the generated WGSL does not validate \
-             (please report this with the scene):\n{}",
+            "the generated WGSL does not validate (a bug in imp4):\n{}",
             self.diagnostic
         )
     }

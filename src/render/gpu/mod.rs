@@ -20,8 +20,18 @@
 //! - Host-side buffer layouts are read from the validated naga module
 //!   (`StructBytes`), so the Rust side cannot drift from the WGSL structs.
 //! - An image is cast in tiles of at most [`TILE_SIDE`]² pixels, fewer
-//!   for scenes with many samples ([`tile_side`]), one submission each, so
-//!   that no dispatch runs long enough for a GPU watchdog to kill it.
+//!   for scenes whose rays cost more ([`RayWork`], [`tile_side`]: at most
+//!   [`TILE_WORK_BUDGET`] a tile, down to a single pixel), one submission
+//!   each, so that no dispatch runs long enough for a GPU watchdog to kill
+//!   it.
+//! - Every wait for the device has a limit, [`tile_timeout`] (60 s, or
+//!   `IMP4_GPU_TIMEOUT_MS`): a tile that takes longer is
+//!   [`GpuError::Timeout`], never a hang.
+//! - Memory stays flat over a render: one output and one readback buffer
+//!   of a tile each, reused by every tile, and each tile is read from the
+//!   mapped buffer straight into the [`Picture`]; no buffer, bind group or
+//!   pipeline is made per tile, and every input is a storage buffer
+//!   (raycast.wgsl says why not uniform).
 
 mod layout;
 mod sample;
@@ -31,13 +41,14 @@ pub use sample::Sample;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use glam::{DVec3, DVec4};
+use glam::{DVec3, DVec4, Vec3};
 
-use super::{Picture, Renderer};
+use super::{Picture, Prepared, Renderer};
 use crate::codegen::wgsl::{
     emit_wgsl, light_slots, param_slots, shader_nodes, validate, InvalidShader, ENTRY_POINT,
     MAX_SHADER_NODES, WORKGROUP_SIDE,
 };
+use crate::deriv::gradient;
 use crate::ir::{Light, Scene};
 use crate::tree16::Tree16;
 
@@ -46,16 +57,96 @@ use layout::StructBytes;
 /// The largest tile side, in pixels.
 pub const TILE_SIDE: u32 = 256;
 
-/// Samples one tile may take (pixels times `samples`): 256 x 256 pixels at
-/// 96 samples. Scenes with more samples get smaller tiles, so that a
-/// dispatch's work stays bounded whatever the scene asks for.
-pub const TILE_SAMPLE_BUDGET: u64 = 256 * 256 * 96;
+/// The work one tile may take, in [`RayWork`] units (one DAG node
+/// evaluated once) summed over its pixels: 2^31, a full 256 x 256 tile of
+/// rays of 32768 units each (the hypersphere example's depth-5 walk and 64
+/// samples of its small field are about 17000). On lavapipe on two cores a
+/// tile of the whole budget takes about a second; on a GPU, milliseconds.
+pub const TILE_WORK_BUDGET: u64 = 1 << 31;
 
-/// The tile side for `samples` per ray: [`TILE_SIDE`] or less, a multiple
-/// of the workgroup's side, at least one workgroup.
-pub fn tile_side(samples: u32) -> u32 {
-    let side = (TILE_SAMPLE_BUDGET as f64 / f64::from(samples.max(1))).sqrt() as u32;
-    (side / WORKGROUP_SIDE * WORKGROUP_SIDE).clamp(WORKGROUP_SIDE, TILE_SIDE)
+/// Units a child's slab test costs in [`RayWork`]: a few vector operations.
+pub const CELL_TEST_WORK: u64 = 8;
+
+/// Units one light costs in [`RayWork`] when a hit is shaded.
+pub const LIGHT_WORK: u64 = 32;
+
+/// How long [`GpuRenderer::render`] waits for one tile before giving up.
+pub const DEFAULT_TILE_TIMEOUT: Duration = Duration::from_secs(60);
+
+/// The limit on every wait for the device: `IMP4_GPU_TIMEOUT_MS`
+/// milliseconds when that is set to a positive integer (for tests), else
+/// [`DEFAULT_TILE_TIMEOUT`], far above what a tile of
+/// [`TILE_WORK_BUDGET`] takes even on a software rasteriser.
+pub fn tile_timeout() -> Duration {
+    std::env::var("IMP4_GPU_TIMEOUT_MS")
+        .ok()
+        .and_then(|ms| ms.trim().parse::<u64>().ok())
+        .filter(|&ms| ms > 0)
+        .map_or(DEFAULT_TILE_TIMEOUT, Duration::from_millis)
+}
+
+/// An upper estimate of one ray's work in the shader, in units of one DAG
+/// node evaluated once, from everything that makes a ray cost: per
+/// surface, at most `samples + 1` evaluations of F while sampling (the
+/// tree only skips intervals, never adds any) and `bisection` more, each
+/// costing F's nodes; one gradient (its nodes) for the hit; the walk of a
+/// tree of depth d, where a ray crosses at most 4 * 2^l + 1 cells of level
+/// l and tries at most 16 children in each, [`CELL_TEST_WORK`] a try; and
+/// [`LIGHT_WORK`] per light for the shading.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RayWork {
+    /// Per surface, in scene order: the DAG nodes of F and of its gradient.
+    pub nodes: Vec<(u64, u64)>,
+}
+
+impl RayWork {
+    /// The node counts of `scene`'s fields and gradients.
+    pub fn new(scene: &Scene) -> RayWork {
+        let nodes = scene
+            .surfaces
+            .iter()
+            .map(|surface| {
+                let field = &surface.field;
+                let mut context = field.context.clone();
+                let partials = gradient(&mut context, field.root);
+                let value = context.reachable_from(&[field.root]).len() as u64;
+                (value, context.reachable_from(&partials).len() as u64)
+            })
+            .collect();
+        RayWork { nodes }
+    }
+
+    /// The units one ray of `prepared` may cost.
+    pub fn per_ray(&self, prepared: &Prepared) -> u64 {
+        let settings = &prepared.settings;
+        let evaluations = u64::from(settings.samples) + 1 + u64::from(settings.bisection);
+        let surfaces: u64 = self
+            .nodes
+            .iter()
+            .zip(&prepared.surfaces)
+            .map(|(&(value, gradient), surface)| {
+                let depth = surface.tree.depth;
+                let crossed = 4 * ((1u64 << depth) - 1) + u64::from(depth);
+                evaluations * value.max(1) + gradient.max(1) + CELL_TEST_WORK * 16 * crossed
+            })
+            .sum();
+        surfaces + LIGHT_WORK * prepared.lights.len() as u64
+    }
+}
+
+/// The tile side for rays of `ray_work` units each: the largest whose
+/// tile stays within [`TILE_WORK_BUDGET`], at most [`TILE_SIDE`], a
+/// multiple of the workgroup's side when it is one or more (smaller tiles
+/// leave lanes of their one workgroup idle), and at least one pixel: a
+/// single ray is the least a dispatch can do.
+pub fn tile_side(ray_work: u64) -> u32 {
+    let side = (TILE_WORK_BUDGET as f64 / ray_work.max(1) as f64).sqrt() as u32;
+    let side = side.clamp(1, TILE_SIDE);
+    if side >= WORKGROUP_SIDE {
+        side / WORKGROUP_SIDE * WORKGROUP_SIDE
+    } else {
+        side
+    }
 }
 
 /// Bytes per pixel of the output: a `vec4<f32>` of colour and depth.
@@ -77,6 +168,8 @@ pub enum GpuError {
     TooManySurfaces { surfaces: usize, limit: usize },
     /// An error the device reported while building or running.
     Runtime(String),
+    /// A wait for the device passed its limit ([`tile_timeout`]).
+    Timeout { limit: Duration },
 }
 
 impl std::fmt::Display for GpuError {
@@ -105,6 +198,13 @@ impl std::fmt::Display for GpuError {
                  on this GPU: use --backend cpu"
             ),
             GpuError::Runtime(message) => write!(f, "the GPU reported an error: {message}"),
+            GpuError::Timeout { limit } => write!(
+                f,
+                "the GPU did not finish a tile within {} s (the limit for one tile; \
+                 IMP4_GPU_TIMEOUT_MS sets it in milliseconds): lower `samples`, `bisection` \
+                 or `tree_depth`, or use --backend cpu",
+                limit.as_secs_f64()
+            ),
         }
     }
 }
@@ -174,9 +274,17 @@ impl Gpu {
         }
     }
 
-    /// The first `bytes` of a mappable buffer, once the queue is done, as
-    /// `vec4<f32>`s.
-    fn read_vec4s(&self, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<[f32; 4]>, GpuError> {
+    /// Waits at most `limit` for `submission`, then hands each
+    /// `vec4<f32>` of the first `bytes` of a mappable buffer to `each`, in
+    /// order, straight from the mapped range.
+    fn read_vec4s(
+        &self,
+        buffer: &wgpu::Buffer,
+        bytes: u64,
+        submission: wgpu::SubmissionIndex,
+        limit: Duration,
+        mut each: impl FnMut([f32; 4]),
+    ) -> Result<(), GpuError> {
         let runtime = |e: &dyn std::fmt::Display| GpuError::Runtime(e.to_string());
         let slice = buffer.slice(..bytes);
         let (sender, receiver) = std::sync::mpsc::channel();
@@ -184,26 +292,31 @@ impl Gpu {
             // The receiver waits below; a failed send means it gave up.
             let _ = sender.send(result);
         });
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| runtime(&e))?;
+        let wait = wgpu::PollType::Wait {
+            submission_index: Some(submission),
+            timeout: Some(limit),
+        };
+        match self.device.poll(wait) {
+            Ok(_) => {}
+            Err(wgpu::PollError::Timeout) => return Err(GpuError::Timeout { limit }),
+            Err(error) => return Err(runtime(&error)),
+        }
         self.take_uncaptured()?;
+        // The wait above ran the callback, so the result is there now.
         receiver
-            .recv()
+            .recv_timeout(limit)
             .map_err(|e| runtime(&e))?
             .map_err(|e| runtime(&e))?;
-        let values = {
+        {
             let data = slice.get_mapped_range().map_err(|e| runtime(&e))?;
-            data.chunks_exact(16)
-                .map(|v| {
-                    std::array::from_fn(|k| {
-                        f32::from_le_bytes(v[4 * k..4 * k + 4].try_into().expect("4 bytes"))
-                    })
-                })
-                .collect()
-        };
+            for v in data.chunks_exact(16) {
+                each(std::array::from_fn(|k| {
+                    f32::from_le_bytes(v[4 * k..4 * k + 4].try_into().expect("4 bytes"))
+                }));
+            }
+        }
         buffer.unmap();
-        Ok(values)
+        Ok(())
     }
 
     /// Runs `build` in a validation and out-of-memory error scope.
@@ -250,6 +363,8 @@ pub struct GpuRenderer {
     bind_group: Option<wgpu::BindGroup>,
     /// The renderer's tree generation that `cells` holds.
     uploaded: Option<u64>,
+    /// The scene's field sizes, for the tile size.
+    work: RayWork,
     times: GpuTimes,
 }
 
@@ -327,6 +442,7 @@ impl GpuRenderer {
             ),
             bind_group: None,
             uploaded: None,
+            work: RayWork::new(scene),
             times: GpuTimes {
                 pipeline: start.elapsed(),
                 render: Duration::ZERO,
@@ -363,32 +479,13 @@ impl GpuRenderer {
         }
         self.write_frame(renderer);
         let (width, height) = renderer.size();
-        let mut picture = Picture {
-            width,
-            height,
-            color: vec![DVec3::ZERO; (width * height) as usize],
-            depth: vec![f64::INFINITY; (width * height) as usize],
-        };
-        let side = tile_side(renderer.prepared().settings.samples);
+        let mut picture = Picture::new(width, height, renderer.prepared().settings.background);
+        let side = self.tile_side(renderer);
+        let limit = tile_timeout();
         for tile_y in (0..height).step_by(side as usize) {
             for tile_x in (0..width).step_by(side as usize) {
                 let size = (side.min(width - tile_x), side.min(height - tile_y));
-                let pixels = self.cast_tile((tile_x, tile_y), size)?;
-                for (row, chunk) in pixels.chunks_exact(size.0 as usize).enumerate() {
-                    let first = ((tile_y + row as u32) * width + tile_x) as usize;
-                    for (k, pixel) in chunk.iter().enumerate() {
-                        picture.color[first + k] = DVec3::new(
-                            f64::from(pixel[0]),
-                            f64::from(pixel[1]),
-                            f64::from(pixel[2]),
-                        );
-                        picture.depth[first + k] = if pixel[3] < 0.0 {
-                            f64::INFINITY
-                        } else {
-                            f64::from(pixel[3])
-                        };
-                    }
-                }
+                self.cast_tile(&mut picture, (tile_x, tile_y), size, limit)?;
                 progress();
             }
         }
@@ -396,10 +493,20 @@ impl GpuRenderer {
         Ok(picture)
     }
 
+    /// The work estimate of one of `renderer`'s rays ([`RayWork`]).
+    pub fn ray_work(&self, renderer: &Renderer) -> u64 {
+        self.work.per_ray(renderer.prepared())
+    }
+
+    /// The side of the tiles `renderer`'s image is cast in.
+    pub fn tile_side(&self, renderer: &Renderer) -> u32 {
+        tile_side(self.ray_work(renderer))
+    }
+
     /// The number of tiles `renderer`'s image is cast in.
-    pub fn tile_count(renderer: &Renderer) -> u64 {
+    pub fn tile_count(&self, renderer: &Renderer) -> u64 {
         let (width, height) = renderer.size();
-        let side = tile_side(renderer.prepared().settings.samples);
+        let side = self.tile_side(renderer);
         u64::from(width.div_ceil(side)) * u64::from(height.div_ceil(side))
     }
 
@@ -536,8 +643,15 @@ impl GpuRenderer {
         }
     }
 
-    /// Casts one tile and reads its pixels back, row-major.
-    fn cast_tile(&self, origin: (u32, u32), size: (u32, u32)) -> Result<Vec<[f32; 4]>, GpuError> {
+    /// Casts one tile and reads its pixels back into `picture`, waiting at
+    /// most `limit` for the device.
+    fn cast_tile(
+        &self,
+        picture: &mut Picture,
+        origin: (u32, u32),
+        size: (u32, u32),
+        limit: Duration,
+    ) -> Result<(), GpuError> {
         let mut tile = StructBytes::new(&self.module, "Tile");
         tile.u32("origin", origin.0);
         tile.u32_at("origin", 4, origin.1);
@@ -565,9 +679,21 @@ impl GpuRenderer {
             );
         }
         encoder.copy_buffer_to_buffer(&self.output, 0, &self.readback, 0, bytes);
-        self.gpu.queue.submit([encoder.finish()]);
+        let submission = self.gpu.queue.submit([encoder.finish()]);
 
-        self.gpu.read_vec4s(&self.readback, bytes)
+        // The tile's pixels come row-major; `k` counts them.
+        let mut k = 0u32;
+        self.gpu
+            .read_vec4s(&self.readback, bytes, submission, limit, |pixel| {
+                let index = picture.index(origin.0 + k % size.0, origin.1 + k / size.0);
+                picture.color[index] = Vec3::new(pixel[0], pixel[1], pixel[2]);
+                picture.depth[index] = if pixel[3] < 0.0 {
+                    f32::INFINITY
+                } else {
+                    pixel[3]
+                };
+                k += 1;
+            })
     }
 }
 

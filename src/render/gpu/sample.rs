@@ -10,7 +10,7 @@
 use glam::DVec4;
 
 use super::layout::StructBytes;
-use super::{bind_group_layout, param_bytes, GpuError, GpuRenderer};
+use super::{bind_group_layout, param_bytes, tile_timeout, GpuError, GpuRenderer};
 use crate::codegen::wgsl::{param_slots, SAMPLE_ENTRY_POINT};
 
 /// The sampler's bindings in sample.wgsl: the frame (for the constants
@@ -55,7 +55,7 @@ impl GpuRenderer {
             .collect();
         let value_bytes = 32 * points.len().max(1) as u64;
 
-        let (pipeline, readback) = gpu.scoped(|device| {
+        let (pipeline, readback, submission) = gpu.scoped(|device| {
             let upload = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
                 let buffer = device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
@@ -128,11 +128,14 @@ impl GpuRenderer {
                 pass.dispatch_workgroups((points.len() as u32).div_ceil(64), 1, 1);
             }
             encoder.copy_buffer_to_buffer(&buffers[4], 0, &readback, 0, value_bytes);
-            gpu.queue.submit([encoder.finish()]);
-            (pipeline, readback)
+            let submission = gpu.queue.submit([encoder.finish()]);
+            (pipeline, readback, submission)
         })?;
         drop(pipeline);
-        let values = gpu.read_vec4s(&readback, value_bytes)?;
+        let mut values = Vec::new();
+        gpu.read_vec4s(&readback, value_bytes, submission, tile_timeout(), |v| {
+            values.push(v)
+        })?;
         Ok(values
             .chunks_exact(2)
             .take(points.len())

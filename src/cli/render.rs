@@ -218,6 +218,14 @@ fn render_on_gpu(scene: &Scene, renderer: &Renderer, verbose: bool) -> Result<Pi
     }
     let mut backend = GpuRenderer::new(gpu, scene)?;
     let (width, height) = renderer.size();
+    if verbose {
+        let side = backend.tile_side(renderer);
+        eprintln!(
+            "GPU tiles: {side}x{side} pixels, {} of them, at an estimated {} units a ray",
+            backend.tile_count(renderer),
+            backend.ray_work(renderer)
+        );
+    }
     let tiles = progress_bar(Some(backend.tile_count(renderer)), "rendering tiles");
     let picture = backend.render(renderer, &|| tiles.inc(1))?;
     tiles.finish_and_clear();

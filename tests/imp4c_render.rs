@@ -251,8 +251,8 @@ fn set_changes_the_picture_and_keeps_emit() {
 }
 
 /// A tile past its time limit (`IMP4_GPU_TIMEOUT_MS=1`, against 100000
-/// samples a ray on 8 x 8 pixels, far more than a millisecond's work on
-/// any GPU): `--backend gpu` stops with exit code 2 and says so, and
+/// samples a ray, every one evaluated with `--tree-depth 0`, on 8 x 8
+/// pixels: far more than a millisecond's work on any GPU): `--backend gpu` stops with exit code 2 and says so, and
 /// `auto` says so and renders on the CPU.
 #[test]
 fn a_tile_past_its_time_limit_stops_gpu_and_auto_renders_on_the_cpu() {
@@ -272,6 +272,8 @@ fn a_tile_past_its_time_limit_stops_gpu_and_auto_renders_on_the_cpu() {
                 "8",
                 "--height",
                 "8",
+                "--tree-depth",
+                "0",
                 "--backend",
                 backend,
             ],

@@ -1,7 +1,7 @@
 //! Frame times of every example at 512 x 512 ([`common::image_side`]) on the GPU backend beside the
 //! CPU reference renderer (rayon over every core), in one run, with the
 //! GPU's pipeline creation and first frame (which uploads the trees)
-//! reported apart from a steady frame (uniforms only). Run with
+//! reported apart from a steady frame (the frame buffer only). Run with
 //! `cargo bench --bench gpu`; the table goes into docs/performance.md.
 
 use std::time::{Duration, Instant};

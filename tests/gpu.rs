@@ -78,7 +78,7 @@ fn every_example_matches_the_cpu_renderer() {
 
 /// One `GpuRenderer`, so one shader and pipeline (only `GpuRenderer::new`
 /// makes them), follows param and camera changes: the shader does not
-/// depend on them (tests/wgsl.rs), only the uniforms and trees do.
+/// depend on them (tests/wgsl.rs), only the buffers and trees do.
 #[test]
 fn params_and_camera_change_without_a_new_pipeline() {
     let Some(gpu) = gpu_or_skip() else {

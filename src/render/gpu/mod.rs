@@ -60,8 +60,10 @@ pub const TILE_SIDE: u32 = 256;
 /// The work one tile may take, in [`RayWork`] units (one DAG node
 /// evaluated once) summed over its pixels: 2^31, a full 256 x 256 tile of
 /// rays of 32768 units each (the hypersphere example's depth-5 walk and 64
-/// samples of its small field are about 17000). On lavapipe on two cores a
-/// tile of the whole budget takes about a second; on a GPU, milliseconds.
+/// samples of its small field are about 18000). On lavapipe on two busy
+/// cores a tile of the whole budget takes under a second (a 32 x 32 tile
+/// of tests/hostile/gpu_samples_100000.imp4, 72% of it, about 0.3 s); on a
+/// GPU, milliseconds.
 pub const TILE_WORK_BUDGET: u64 = 1 << 31;
 
 /// Units a child's slab test costs in [`RayWork`]: a few vector operations.

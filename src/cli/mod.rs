@@ -5,7 +5,7 @@
 //! Exit codes: 0 success, 1 the scene has errors, 2 usage or I/O errors,
 //! 3 an internal compiler error (a bug in imp4, reported as such). A panic
 //! anywhere is one of those: [`guarded`] turns it into the one line of
-//! [`internal_error_line`] and code 3.
+//! [`internal_error`] and code 3.
 
 mod check;
 mod compile;
@@ -34,6 +34,12 @@ pub const EXIT_ERRORS: u8 = 1;
 pub const EXIT_USAGE: u8 = 2;
 /// A bug in imp4 itself (a generated shader that does not validate).
 pub const EXIT_INTERNAL: u8 = 3;
+
+/// The line an internal error (a bug in imp4, exit code
+/// [`EXIT_INTERNAL`]) is reported with.
+pub fn internal_error(message: &str) -> String {
+    format!("internal error: {message} (this is a bug in imp4; please report it)")
+}
 
 /// Checks the scene at `path`, printing its diagnostics on stderr; the
 /// exit code to stop with when there is no scene to work on.
@@ -76,14 +82,8 @@ pub fn exit(code: u8) -> ExitCode {
     ExitCode::from(code)
 }
 
-/// The one line that reports a bug in imp4: a panic, or generated code
-/// that does not validate.
-pub fn internal_error_line(message: &str) -> String {
-    format!("internal error: {message} (this is a bug in imp4; please report it)")
-}
-
 /// Runs a command, turning a panic on any of its threads into
-/// [`internal_error_line`] on stderr and [`EXIT_INTERNAL`]. The panic
+/// [`internal_error`] on stderr and [`EXIT_INTERNAL`]. The panic
 /// unwinds to here rather than exiting where it happened, so that the
 /// temporary files of unfinished outputs are removed on the way. Call it
 /// once, from `main`: it replaces the process's panic hook.
@@ -110,7 +110,7 @@ fn report_panic(info: &PanicHookInfo<'_>) {
         Some(at) => format!("{message} at {}:{}", at.file(), at.line()),
         None => message.to_string(),
     };
-    eprintln!("{}", internal_error_line(&message));
+    eprintln!("{}", internal_error(&message));
     if std::env::var_os("RUST_BACKTRACE").is_some_and(|v| v != "0") {
         eprintln!("{}", std::backtrace::Backtrace::force_capture());
     }

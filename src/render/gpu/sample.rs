@@ -10,16 +10,17 @@
 use glam::DVec4;
 
 use super::layout::StructBytes;
-use super::{bind_group_layout, param_bytes, GpuError, GpuRenderer};
+use super::{bind_group_layout, param_bytes, tile_timeout, GpuError, GpuRenderer};
 use crate::codegen::wgsl::{param_slots, SAMPLE_ENTRY_POINT};
 
 /// The sampler's bindings in sample.wgsl: the frame (for the constants
-/// WGSL cannot write) and params uniforms, the sampling uniform, the points
-/// and the values.
+/// WGSL cannot write), the params, the sampling header and the points
+/// (read-only storage, like every input: raycast.wgsl says why), and the
+/// values.
 const SAMPLE_BINDINGS: [(u32, wgpu::BufferBindingType); 5] = [
-    (0, wgpu::BufferBindingType::Uniform),
-    (2, wgpu::BufferBindingType::Uniform),
-    (7, wgpu::BufferBindingType::Uniform),
+    (0, wgpu::BufferBindingType::Storage { read_only: true }),
+    (2, wgpu::BufferBindingType::Storage { read_only: true }),
+    (7, wgpu::BufferBindingType::Storage { read_only: true }),
     (8, wgpu::BufferBindingType::Storage { read_only: true }),
     (9, wgpu::BufferBindingType::Storage { read_only: false }),
 ];
@@ -54,7 +55,7 @@ impl GpuRenderer {
             .collect();
         let value_bytes = 32 * points.len().max(1) as u64;
 
-        let (pipeline, readback) = gpu.scoped(|device| {
+        let (pipeline, readback, submission) = gpu.scoped(|device| {
             let upload = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
                 let buffer = device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
@@ -65,15 +66,15 @@ impl GpuRenderer {
                 gpu.queue.write_buffer(&buffer, 0, bytes);
                 buffer
             };
-            let uniform = wgpu::BufferUsages::UNIFORM;
+            let input = wgpu::BufferUsages::STORAGE;
             let buffers = [
-                upload("frame", &frame.bytes, uniform),
+                upload("frame", &frame.bytes, input),
                 upload(
                     "params",
                     &param_bytes(param_slots(params.len()), params),
-                    uniform,
+                    input,
                 ),
-                upload("sampling", &sampling.bytes, uniform),
+                upload("sampling", &sampling.bytes, input),
                 upload("points", &point_bytes, wgpu::BufferUsages::STORAGE),
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("values"),
@@ -127,11 +128,14 @@ impl GpuRenderer {
                 pass.dispatch_workgroups((points.len() as u32).div_ceil(64), 1, 1);
             }
             encoder.copy_buffer_to_buffer(&buffers[4], 0, &readback, 0, value_bytes);
-            gpu.queue.submit([encoder.finish()]);
-            (pipeline, readback)
+            let submission = gpu.queue.submit([encoder.finish()]);
+            (pipeline, readback, submission)
         })?;
         drop(pipeline);
-        let values = gpu.read_vec4s(&readback, value_bytes)?;
+        let mut values = Vec::new();
+        gpu.read_vec4s(&readback, value_bytes, submission, tile_timeout(), |v| {
+            values.push(v)
+        })?;
         Ok(values
             .chunks_exact(2)
             .take(points.len())

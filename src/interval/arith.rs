@@ -165,7 +165,9 @@ impl Interval {
         }
         let (small, big) = self.magnitudes();
         Interval {
-            lo: mul_down(small, small),
+            // A square is never negative, though a product that underflows
+            // rounds down to the negative subnormal.
+            lo: mul_down(small, small).max(0.0),
             hi: mul_up(big, big),
         }
     }
@@ -303,9 +305,12 @@ fn power(mut x: f64, mut n: u32, mul: impl Fn(f64, f64) -> f64) -> f64 {
     r
 }
 
+/// A lower bound on `x^n` for `x >= 0`: never below 0, though a product
+/// that underflows rounds down to the negative subnormal (which would make
+/// the reciprocal of a high power, `[0.5, 1]^-65536`, the whole line).
 #[inline]
 fn power_down(x: f64, n: u32) -> f64 {
-    power(x, n, mul_down)
+    power(x, n, mul_down).max(0.0)
 }
 
 #[inline]

@@ -228,7 +228,9 @@ pub enum Node {
     Param(ParamId),
     Unary(UnaryOp, NodeId),
     Binary(BinaryOp, NodeId, NodeId),
-    /// `a ^ n` for an integer n (n is never 0 or 1: those fold).
+    /// `a ^ n` for an integer n: never 0 or 1 (those fold), and |n| is at
+    /// most [`MAX_EXPONENT`], so `n - 1` and `n + 1` are exact in i32 and n
+    /// is exact in f32 (the GPU's floats).
     PowI(NodeId, i32),
 }
 
@@ -259,6 +261,12 @@ impl Node {
 
 /// The largest |n| for which a constant real exponent becomes [`Node::PowI`].
 pub const MAX_INTEGER_POWER: i32 = 64;
+
+/// The largest |n| of a [`Node::PowI`], and of an integer power `x^n` in
+/// the language (docs/language.md): 2^16. Past it an f64 power is 0, 1 or
+/// infinite unless |x| is within 1.1% of 1, so nothing is lost; within it
+/// every evaluator's arithmetic on n (n - 1, |n|, n as f32) is exact.
+pub const MAX_EXPONENT: i32 = 1 << 16;
 
 /// A hash-consed expression arena, with the source span that first built
 /// each node kept beside it.
@@ -466,7 +474,14 @@ impl Context {
             .then(|| self.powi(base_a, sum))
     }
 
+    /// `a ^ n` for any i32 n: a [`Node::PowI`] for |n| <= [`MAX_EXPONENT`],
+    /// past it the real power `a ^ n` (`powf`, equal to `powi` up to
+    /// rounding, and defined for negative `a` since n is whole).
     pub fn powi(&mut self, a: NodeId, n: i32) -> NodeId {
+        if n.unsigned_abs() > MAX_EXPONENT.unsigned_abs() {
+            let exponent = self.constant(f64::from(n));
+            return self.binary(BinaryOp::Pow, a, exponent);
+        }
         if let Some(x) = self.const_value(a) {
             return self.constant(x.powi(n));
         }

@@ -18,7 +18,8 @@ mod infix;
 mod print;
 
 pub use expr::{
-    max, min, Axis, BinaryOp, Context, Node, NodeId, ParamId, UnaryOp, MAX_INTEGER_POWER,
+    max, min, Axis, BinaryOp, Context, Node, NodeId, ParamId, UnaryOp, MAX_EXPONENT,
+    MAX_INTEGER_POWER,
 };
 pub use infix::{infix, INLINE_LIMIT};
 pub use print::print_scene;

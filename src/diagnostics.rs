@@ -11,7 +11,7 @@ use codespan_reporting::files::{Files, SimpleFiles};
 use codespan_reporting::term;
 use serde::Serialize;
 
-use crate::check::{Allowed, Arity, CameraDefect, CheckError};
+use crate::check::{Allowed, Arity, CameraDefect, CheckError, FileKind, Unreadable};
 use crate::span::{FileId, Span};
 use crate::syntax::SyntaxError;
 
@@ -97,6 +97,50 @@ fn hinted(mut d: Diagnostic<FileId>, hint: Option<String>) -> Diagnostic<FileId>
         label.message = hint;
     }
     d
+}
+
+impl std::fmt::Display for Unreadable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Unreadable::Io(reason) => f.write_str(reason),
+            Unreadable::NotAFile(kind) => {
+                let kind = match kind {
+                    FileKind::Directory => "a directory",
+                    FileKind::NamedPipe => "a named pipe",
+                    FileKind::CharDevice => "a character device",
+                    FileKind::BlockDevice => "a block device",
+                    FileKind::Socket => "a socket",
+                    FileKind::Other => "not a regular file",
+                };
+                write!(f, "it is {kind}; only regular files are read")
+            }
+            Unreadable::TooLarge { limit } => {
+                write!(f, "it is larger than {} MiB", limit >> 20)
+            }
+            Unreadable::TooDeep { limit } => write!(f, "imports nest deeper than {limit} files"),
+        }
+    }
+}
+
+/// Why inlining grows, for the errors of the expansion budgets.
+const EXPANSION_NOTE: &str = "every call is inlined, and only calls with identical arguments \
+     share their expansion: a function that calls the next several times with different \
+     arguments multiplies the size at each level";
+
+/// `a → b → c`, with the middle of a long chain left out so it stays one
+/// readable line: `a40 → a39 → a38 → … 33 more … → a4 → a3`.
+fn call_chain(chain: &[String]) -> String {
+    const HEAD: usize = 3;
+    const TAIL: usize = 2;
+    if chain.len() <= HEAD + TAIL + 1 {
+        return chain.join(" → ");
+    }
+    let left_out = chain.len() - HEAD - TAIL;
+    format!(
+        "{} → … {left_out} more … → {}",
+        chain[..HEAD].join(" → "),
+        chain[chain.len() - TAIL..].join(" → ")
+    )
 }
 
 fn did_you_mean(suggestion: &Option<String>) -> Option<String> {
@@ -435,7 +479,7 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
         ),
         E::ImportNotFound { span, path, reason } => hinted(
             error(format!("cannot import `{path}`"), *span),
-            Some(reason.clone()),
+            Some(reason.to_string()),
         ),
         E::UnknownLibrary {
             span,
@@ -458,18 +502,48 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
             ),
             Some("imported files hold only import, const, param and fn".into()),
         ),
-        E::TooLarge { span, limit } => hinted(
-            error(
+        E::TooLarge { span, limit, chain } => {
+            let d = error(
                 format!("this field has more than {limit} distinct nodes"),
                 *span,
+            );
+            match chain.is_empty() {
+                true => hinted(d, Some("simplify the expression".into())),
+                false => hinted(d, Some(format!("while inlining {}", call_chain(chain))))
+                    .with_notes(vec![EXPANSION_NOTE.into()]),
+            }
+        }
+        E::ExpansionTooLarge { span, limit, chain } => {
+            let d = match chain.is_empty() {
+                true => hinted(
+                    error("this scene is too large to check", *span),
+                    Some(format!("checking it takes more than {limit} steps")),
+                ),
+                false => hinted(
+                    error("this call expands too much when inlined", *span),
+                    Some(format!("inlining {}", call_chain(chain))),
+                )
+                .with_notes(vec![format!(
+                    "the check stopped after {limit} steps (expressions evaluated, calls \
+                     made, nodes built); {EXPANSION_NOTE}"
+                )]),
+            };
+            d
+        }
+        E::CallsTooDeep { span, limit, chain } => hinted(
+            error(
+                format!("function calls nested more than {limit} deep"),
+                *span,
             ),
-            Some("simplify the expression".into()),
+            Some(format!("calling {}", call_chain(chain))),
         ),
-        E::CallsTooDeep { span, limit } => error(
-            format!("function calls nested more than {limit} deep"),
-            *span,
+        E::ExponentTooLarge { span, limit } => hinted(
+            error("this integer exponent is too large", *span),
+            Some(format!(
+                "an integer power `x^n` needs -{limit} <= n <= {limit}; \
+                 a real power such as `x^100000.0` has no limit"
+            )),
         ),
-        E::ExponentTooLarge { span } => error("this integer exponent is too large", *span),
         E::NoLights { span } => Diagnostic::warning()
             .with_message("the scene has no lights: only ambient light will show")
             .with_labels(vec![primary(*span)])

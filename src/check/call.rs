@@ -10,7 +10,7 @@ use crate::syntax::ast::{Expr, ExprKind, FnDef, Ident, Member};
 use super::error::{Allowed, Arity, CheckError};
 use super::eval::{builtin_function_names, Frame, Mode, PLANES, PLANE_NAMES};
 use super::value::{Type, Value};
-use super::{suggest, Checker, FnState, GlobalKind, MAX_CALL_DEPTH};
+use super::{suggest, Checker, Entered, FnState, GlobalKind, MAX_CALL_DEPTH};
 
 /// The first placeholder param id of generic checks; such params never reach the IR.
 const PLACEHOLDER_BASE: u32 = u32::MAX / 2;
@@ -343,53 +343,62 @@ impl<'a> Checker<'a> {
         if !ok || !self.generic_check(def, span) {
             return Value::Poison;
         }
-        self.inline(frame, def, values, span)
+        self.inline(frame, def, values, span, true)
     }
 
-    /// Evaluates `def`'s body on `values`, once per distinct argument list.
+    /// Evaluates `def`'s body on `values`, once per distinct argument list
+    /// in this frame: the memo key is the arguments' identities (node ids
+    /// for numbers, bit patterns for the rest), whatever their types. A
+    /// call is a step whether or not it is memoized. `call` tells a call
+    /// written in the source from a function's own check.
     fn inline(
         &mut self,
         frame: &mut Frame<'a>,
         def: &'a FnDef,
         values: Vec<Value>,
         span: Span,
+        call: bool,
     ) -> Value {
+        if self.step(frame, span) {
+            return Value::Poison;
+        }
         let name = def.name.node.as_str();
-        let key: Option<Vec<NodeId>> = values
-            .iter()
-            .map(|v| match v {
-                Value::Float(id) => Some(vec![*id]),
-                Value::Vec4(ids) => Some(ids.to_vec()),
-                _ => None,
-            })
-            .collect::<Option<Vec<_>>>()
-            .map(|parts| parts.concat());
-        if let Some(key) = &key {
-            if let Some(value) = frame.memo.get(&(name, key.clone())) {
-                return value.clone();
-            }
+        let mut key = Vec::new();
+        for value in &values {
+            value.push_key(&mut key);
+        }
+        let key = (name, key);
+        if let Some(value) = frame.memo.get(&key) {
+            return value.clone();
         }
         if let Some(cycle) = self.cycle_through(name) {
             return self.error(CheckError::Recursion { span, cycle });
         }
         if self.in_progress.len() >= MAX_CALL_DEPTH {
-            return self.error(CheckError::CallsTooDeep {
-                span,
-                limit: MAX_CALL_DEPTH,
-            });
+            // Reported once: a chain deeper than the limit is usually
+            // entered again from each of its functions' own checks.
+            if !self.too_deep {
+                self.too_deep = true;
+                let chain = self.in_progress.iter().map(|e| e.name.to_string());
+                let chain = chain.chain([name.to_string()]).collect();
+                self.errors.push(CheckError::CallsTooDeep {
+                    span,
+                    limit: MAX_CALL_DEPTH,
+                    chain,
+                });
+            }
+            return Value::Poison;
         }
         let saved = frame.take_locals();
         for ((param, _), value) in def.params.iter().zip(values) {
             frame.bind(&param.node, value);
         }
-        self.in_progress.push(name);
+        self.in_progress.push(Entered { name, span, call });
         let result = self.eval(frame, &def.body);
         self.in_progress.pop();
         frame.restore_locals(saved);
         let result = self.check_return(def, result);
-        if let Some(key) = key {
-            frame.memo.insert((name, key), result.clone());
-        }
+        frame.memo.insert(key, result.clone());
         result
     }
 
@@ -405,10 +414,10 @@ impl<'a> Checker<'a> {
 
     /// The call chain from an earlier call of `name` back to it, if any.
     fn cycle_through(&self, name: &str) -> Option<Vec<String>> {
-        let start = self.in_progress.iter().position(|n| *n == name)?;
+        let start = self.in_progress.iter().position(|e| e.name == name)?;
         let mut cycle: Vec<String> = self.in_progress[start..]
             .iter()
-            .map(|s| s.to_string())
+            .map(|e| e.name.to_string())
             .collect();
         cycle.push(name.to_string());
         Some(cycle)
@@ -468,7 +477,7 @@ impl<'a> Checker<'a> {
                 });
             }
         }
-        self.inline(&mut frame, def, values, call_span);
+        self.inline(&mut frame, def, values, call_span, false);
         let clean = self.errors.len() == errors_before;
         self.fn_states.insert(
             name,

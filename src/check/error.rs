@@ -146,7 +146,7 @@ pub enum CheckError {
     ImportNotFound {
         span: Span,
         path: String,
-        reason: String,
+        reason: Unreadable,
     },
     UnknownLibrary {
         span: Span,
@@ -158,19 +158,32 @@ pub enum CheckError {
         span: Span,
         kind: &'static str,
     },
-    /// A field whose DAG grew beyond the node budget.
+    /// A field (or a function's own check) whose DAG grew beyond the node
+    /// budget. `chain` names the functions being inlined, outermost first.
     TooLarge {
         span: Span,
         limit: usize,
+        chain: Vec<String>,
     },
-    /// Calls nested deeper than the inlining limit.
+    /// The check ran out of steps (expressions, calls and nodes) while
+    /// inlining; `span` is the outermost call being inlined, `chain` the
+    /// functions (and consts) being evaluated then, outermost first.
+    ExpansionTooLarge {
+        span: Span,
+        limit: usize,
+        chain: Vec<String>,
+    },
+    /// Calls nested deeper than the inlining limit; `span` is the call
+    /// past the limit, `chain` the functions called, outermost first.
     CallsTooDeep {
         span: Span,
         limit: usize,
+        chain: Vec<String>,
     },
-    /// An integer power whose exponent does not fit the IR.
+    /// An integer power `x^n` with |n| above the limit.
     ExponentTooLarge {
         span: Span,
+        limit: i32,
     },
     /// Warning: a scene without lights shows only ambient light.
     NoLights {
@@ -183,6 +196,34 @@ pub enum CheckError {
         because: &'static str,
     },
 }
+
+/// Why a file could not be read (an import, or the root file inside an
+/// [`std::io::Error`]); [`crate::diagnostics`] words it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Unreadable {
+    /// The operating system's error, as it words it.
+    Io(String),
+    /// Not a regular file: only regular files are read, since reading a
+    /// pipe or a device may block or never end.
+    NotAFile(FileKind),
+    /// Longer than the limit (in bytes).
+    TooLarge { limit: u64 },
+    /// Imports nested deeper than the limit (in files).
+    TooDeep { limit: usize },
+}
+
+/// What a path names when it is not a regular file.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum FileKind {
+    Directory,
+    NamedPipe,
+    CharDevice,
+    BlockDevice,
+    Socket,
+    Other,
+}
+
+impl std::error::Error for Unreadable {}
 
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub enum Arity {
@@ -247,6 +288,7 @@ impl CheckError {
             | CheckError::UnknownLibrary { span, .. }
             | CheckError::NotImportable { span, .. }
             | CheckError::TooLarge { span, .. }
+            | CheckError::ExpansionTooLarge { span, .. }
             | CheckError::CallsTooDeep { span, .. }
             | CheckError::ExponentTooLarge { span, .. }
             | CheckError::NoLights { span, .. }

@@ -15,14 +15,14 @@ use std::collections::HashMap;
 
 use glam::DMat4;
 
-use crate::ir::{Axis, BinaryOp, Context, Node, NodeId, UnaryOp};
+use crate::ir::{Axis, BinaryOp, Context, Node, NodeId, UnaryOp, MAX_EXPONENT};
 use crate::span::Span;
 use crate::syntax::ast::{BinOp, Expr, ExprKind, Ident};
 
 use super::constant::{Constant, Folded};
 use super::error::{Arity, CheckError};
 use super::value::{Type, Value};
-use super::{suggest, Checker, GlobalKind, MAX_FIELD_NODES};
+use super::{suggest, Checker, Entered, GlobalKind, MAX_EXPANSION_STEPS, MAX_FIELD_NODES};
 
 /// How a frame treats values that are not compile-time constants.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -42,9 +42,12 @@ pub struct Frame<'a> {
     pub ctx: Context,
     pub mode: Mode,
     locals: Vec<(&'a str, Value)>,
-    pub(super) memo: HashMap<(&'a str, Vec<NodeId>), Value>,
+    /// Inlined calls by function and argument key ([`Value::push_key`]).
+    pub(super) memo: HashMap<(&'a str, Vec<u64>), Value>,
     /// Set once the node budget has been reported, so it is reported once.
     too_large: bool,
+    /// How many of `ctx`'s nodes have been counted as steps.
+    counted: usize,
 }
 
 impl<'a> Frame<'a> {
@@ -55,6 +58,7 @@ impl<'a> Frame<'a> {
             locals: Vec::new(),
             memo: HashMap::new(),
             too_large: false,
+            counted: 0,
         }
     }
 
@@ -129,6 +133,11 @@ pub fn builtin_function_names() -> impl Iterator<Item = &'static str> {
 
 impl<'a> Checker<'a> {
     pub fn eval(&mut self, frame: &mut Frame<'a>, expr: &'a Expr) -> Value {
+        // Every expression evaluated is a step: see `Checker::step`.
+        if self.step(frame, expr.span) {
+            return Value::Poison;
+        }
+
         match &expr.kind {
             ExprKind::Number { value, .. } => Value::Float(frame.ctx.constant(*value)),
             ExprKind::Name(name) => self.eval_name(frame, name, expr.span),
@@ -234,12 +243,16 @@ impl<'a> Checker<'a> {
         let left = self.eval(frame, a);
         if op == BinOp::Pow {
             if let Some(n) = integer_literal(b) {
-                return match (left, i32::try_from(n)) {
-                    (Value::Float(base), Ok(n)) => Value::Float(frame.ctx.powi(base, n)),
+                let n = i32::try_from(n)
+                    .ok()
+                    .filter(|n| n.unsigned_abs() <= MAX_EXPONENT.unsigned_abs());
+                return match (left, n) {
+                    (Value::Float(base), Some(n)) => Value::Float(frame.ctx.powi(base, n)),
                     (Value::Poison, _) => Value::Poison,
-                    (Value::Float(_), Err(_)) => {
-                        self.error(CheckError::ExponentTooLarge { span: b.span })
-                    }
+                    (Value::Float(_), None) => self.error(CheckError::ExponentTooLarge {
+                        span: b.span,
+                        limit: MAX_EXPONENT,
+                    }),
                     (other, _) => {
                         self.bad_operands(span, op, &other, &Value::Float(frame.ctx.constant(0.0)))
                     }
@@ -292,6 +305,47 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// Counts one step, and the IR nodes built since the last one, against
+    /// [`MAX_EXPANSION_STEPS`], and checks the frame's node budget; `true`
+    /// when evaluation must stop. Each budget is reported once, at the
+    /// outermost call that led here, with the chain of calls.
+    pub(super) fn step(&mut self, frame: &mut Frame<'a>, span: Span) -> bool {
+        if self.exhausted || frame.too_large {
+            return true;
+        }
+        let built = frame.ctx.len() - frame.counted;
+        frame.counted = frame.ctx.len();
+        self.steps += 1 + built;
+        if self.steps > MAX_EXPANSION_STEPS {
+            self.exhausted = true;
+            let (span, chain) = self.expansion_site(span);
+            self.errors.push(CheckError::ExpansionTooLarge {
+                span,
+                chain,
+                limit: MAX_EXPANSION_STEPS,
+            });
+            return true;
+        }
+        self.over_budget(frame, span)
+    }
+
+    /// Where to report a budget that ran out at `span`: the outermost call
+    /// being inlined (or `span` itself when there is none), and the names
+    /// of the functions and consts being evaluated, outermost first.
+    fn expansion_site(&self, span: Span) -> (Span, Vec<String>) {
+        let site = self
+            .in_progress
+            .iter()
+            .find(|e| e.call)
+            .map_or(span, |e| e.span);
+        let chain = self
+            .in_progress
+            .iter()
+            .map(|e| e.name.to_string())
+            .collect();
+        (site, chain)
+    }
+
     /// Reports (once per frame) a field that outgrew the node budget.
     fn over_budget(&mut self, frame: &mut Frame<'a>, span: Span) -> bool {
         if frame.ctx.len() <= MAX_FIELD_NODES {
@@ -299,9 +353,11 @@ impl<'a> Checker<'a> {
         }
         if !frame.too_large {
             frame.too_large = true;
+            let (span, chain) = self.expansion_site(span);
             self.errors.push(CheckError::TooLarge {
                 span,
                 limit: MAX_FIELD_NODES,
+                chain,
             });
         }
         true
@@ -438,17 +494,21 @@ impl<'a> Checker<'a> {
         if let Some(done) = self.consts.get(name) {
             return done.clone();
         }
-        if let Some(start) = self.in_progress.iter().position(|n| *n == name) {
+        if let Some(start) = self.in_progress.iter().position(|e| e.name == name) {
             let mut cycle: Vec<String> = self.in_progress[start..]
                 .iter()
-                .map(|s| s.to_string())
+                .map(|e| e.name.to_string())
                 .collect();
             cycle.push(name.to_string());
             self.errors.push(CheckError::Recursion { span, cycle });
             self.consts.insert(name, None);
             return None;
         }
-        self.in_progress.push(name);
+        self.in_progress.push(Entered {
+            name,
+            span,
+            call: false,
+        });
         let value = self.eval_constant(init, "a `const`");
         self.in_progress.pop();
         self.consts.entry(name).or_insert(value).clone()

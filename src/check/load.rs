@@ -1,7 +1,13 @@
 //! Loading: the root file and, depth first, every file it imports, each
 //! parsed once. The standard library is embedded in the binary.
+//!
+//! Every file is read by [`read_source`]: only regular files of at most
+//! [`MAX_FILE_BYTES`], and never blocking, so a path that names a pipe, a
+//! device or a directory is a located error, not a hang.
 
 use std::collections::HashMap;
+use std::fs::{File, Metadata, OpenOptions};
+use std::io::{self, Read};
 use std::path::{Path, PathBuf};
 
 use crate::diagnostics::{Problem, Sources};
@@ -10,7 +16,92 @@ use crate::stdlib;
 use crate::syntax;
 use crate::syntax::ast::Item;
 
+use super::error::{FileKind, Unreadable};
 use super::{CheckError, LoadedModule, MAX_IMPORT_DEPTH};
+
+/// The largest file (scene or import) that is read: 16 MiB.
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+
+/// Reads the regular file at `path`, of at most [`MAX_FILE_BYTES`]. Checks
+/// what the path names before opening it, opens it without blocking (on
+/// unix), checks again what was opened (the path may have been replaced
+/// in between), and reads at most one byte more than the limit. Errors
+/// other than the system's carry an [`Unreadable`].
+pub fn read_source(path: &Path) -> io::Result<Vec<u8>> {
+    regular(&std::fs::metadata(path)?)?;
+    let mut options = OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file: File = options.open(path)?;
+    regular(&file.metadata()?)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(unreadable(Unreadable::TooLarge {
+            limit: MAX_FILE_BYTES,
+        }));
+    }
+    Ok(bytes)
+}
+
+fn unreadable(reason: Unreadable) -> io::Error {
+    io::Error::new(io::ErrorKind::InvalidInput, reason)
+}
+
+/// `Ok` for a regular file within the size limit.
+fn regular(metadata: &Metadata) -> io::Result<()> {
+    let kind = metadata.file_type();
+    if kind.is_file() {
+        return if metadata.len() > MAX_FILE_BYTES {
+            Err(unreadable(Unreadable::TooLarge {
+                limit: MAX_FILE_BYTES,
+            }))
+        } else {
+            Ok(())
+        };
+    }
+    let what = if kind.is_dir() {
+        FileKind::Directory
+    } else {
+        special_kind(&kind)
+    };
+    Err(unreadable(Unreadable::NotAFile(what)))
+}
+
+#[cfg(unix)]
+fn special_kind(kind: &std::fs::FileType) -> FileKind {
+    use std::os::unix::fs::FileTypeExt;
+    if kind.is_fifo() {
+        FileKind::NamedPipe
+    } else if kind.is_char_device() {
+        FileKind::CharDevice
+    } else if kind.is_block_device() {
+        FileKind::BlockDevice
+    } else if kind.is_socket() {
+        FileKind::Socket
+    } else {
+        FileKind::Other
+    }
+}
+
+#[cfg(not(unix))]
+fn special_kind(_: &std::fs::FileType) -> FileKind {
+    FileKind::Other
+}
+
+impl Unreadable {
+    /// The reason an [`io::Error`] from [`read_source`] stands for.
+    pub fn of(error: &io::Error) -> Unreadable {
+        match error.get_ref().and_then(|e| e.downcast_ref::<Unreadable>()) {
+            Some(reason) => reason.clone(),
+            None => Unreadable::Io(error.to_string()),
+        }
+    }
+}
 
 pub struct Loaded {
     /// In load order: every file after the files it imports, the root last.
@@ -159,7 +250,9 @@ impl Loader<'_> {
             self.check_error(CheckError::ImportNotFound {
                 span,
                 path: target.to_string(),
-                reason: format!("imports nest deeper than {MAX_IMPORT_DEPTH} files"),
+                reason: Unreadable::TooDeep {
+                    limit: MAX_IMPORT_DEPTH,
+                },
             });
             return;
         }
@@ -174,14 +267,14 @@ impl Loader<'_> {
                     true,
                 );
             }
-            Origin::Path(path) => match std::fs::read(path) {
+            Origin::Path(path) => match read_source(path) {
                 Ok(bytes) => {
                     self.file(origin.clone(), display, Some(path.clone()), &bytes, true);
                 }
                 Err(error) => self.check_error(CheckError::ImportNotFound {
                     span,
                     path: display,
-                    reason: error.to_string(),
+                    reason: Unreadable::of(&error),
                 }),
             },
             Origin::Text => {}

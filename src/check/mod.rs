@@ -9,8 +9,9 @@
 //! become one namespace; every function is checked once on its own; then
 //! the root file's scene items are evaluated into the IR (`scene`).
 //! Untrusted input is bounded: expressions by the parser's depth limit,
-//! calls by [`MAX_CALL_DEPTH`], fields by [`MAX_FIELD_NODES`], imports by
-//! [`MAX_IMPORT_DEPTH`].
+//! calls by [`MAX_CALL_DEPTH`], fields by [`MAX_FIELD_NODES`], the whole
+//! inlining work of a check by [`MAX_EXPANSION_STEPS`], imports by
+//! [`MAX_IMPORT_DEPTH`] and every file read by [`MAX_FILE_BYTES`].
 
 mod call;
 mod constant;
@@ -23,8 +24,9 @@ mod value;
 use std::collections::HashMap;
 use std::path::Path;
 
-pub use error::{Allowed, Arity, CameraDefect, CheckError};
+pub use error::{Allowed, Arity, CameraDefect, CheckError, FileKind, Unreadable};
 pub use eval::{is_builtin, PLANE_NAMES};
+pub use load::{read_source, MAX_FILE_BYTES};
 pub use scene::{MAX_IMAGE_SIDE, MAX_SAMPLES, MAX_TREE_DEPTH};
 pub use value::Type;
 
@@ -37,8 +39,19 @@ use constant::Constant;
 
 /// The deepest chain of nested function calls that is inlined.
 pub const MAX_CALL_DEPTH: usize = 64;
-/// The most IR nodes one field may have.
-pub const MAX_FIELD_NODES: usize = 1_000_000;
+/// The most IR nodes one field (or one function's own check) may have.
+/// Nodes are also steps, so this is half of [`MAX_EXPANSION_STEPS`]: one
+/// field may not take the whole budget, and a field that is large without
+/// calls that multiply is reported as large, not as expanding.
+pub const MAX_FIELD_NODES: usize = 500_000;
+/// The most work one check may spend evaluating: every expression
+/// evaluated, every function call (memoized or not) and every IR node
+/// built counts one step, summed over all fields, consts, settings and
+/// functions' own checks. It bounds time and memory for any call pattern:
+/// a chain of functions that call the next twice with different
+/// arguments doubles at each level, and stops here with an error that
+/// names the chain.
+pub const MAX_EXPANSION_STEPS: usize = 1_000_000;
 /// The longest chain of imports.
 pub const MAX_IMPORT_DEPTH: usize = 32;
 /// The stack the checker runs on: deep enough for the parser's depth limit
@@ -60,9 +73,11 @@ impl Checked {
     }
 }
 
-/// Checks the scene in the file at `path`; `Err` only when it cannot be read.
+/// Checks the scene in the file at `path`; `Err` only when it cannot be
+/// read, as [`read_source`] reads it: a regular file of at most
+/// [`MAX_FILE_BYTES`], or an error (carrying an [`Unreadable`]) at once.
 pub fn check_file(path: &Path) -> std::io::Result<Checked> {
-    let bytes = std::fs::read(path)?;
+    let bytes = read_source(path)?;
     Ok(check_bytes(&path.display().to_string(), Some(path), &bytes))
 }
 
@@ -120,6 +135,15 @@ struct Global<'a> {
     span: Span,
 }
 
+/// A function or const being evaluated, and where that began.
+#[derive(Copy, Clone, Debug)]
+struct Entered<'a> {
+    name: &'a str,
+    span: Span,
+    /// Entered from a call in the source (not a function's own check).
+    call: bool,
+}
+
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 enum FnState {
     Checking,
@@ -133,7 +157,14 @@ pub struct Checker<'a> {
     consts: HashMap<&'a str, Option<Constant>>,
     fn_states: HashMap<&'a str, FnState>,
     /// The functions and consts being evaluated, outermost first.
-    in_progress: Vec<&'a str>,
+    in_progress: Vec<Entered<'a>>,
+    /// Steps taken so far, against [`MAX_EXPANSION_STEPS`].
+    steps: usize,
+    /// Set once the step budget ran out (and was reported): from then on
+    /// every evaluation yields `Poison` at once.
+    exhausted: bool,
+    /// Set once calls nested deeper than [`MAX_CALL_DEPTH`] (and that was reported).
+    too_deep: bool,
     params: Vec<ir::Param>,
     /// How many params [`Checker::define`] has entered: the next one's id.
     defined_params: u32,
@@ -147,6 +178,9 @@ impl<'a> Checker<'a> {
             consts: HashMap::new(),
             fn_states: HashMap::new(),
             in_progress: Vec::new(),
+            steps: 0,
+            exhausted: false,
+            too_deep: false,
             params: Vec::new(),
             defined_params: 0,
             errors: Vec::new(),

@@ -178,13 +178,33 @@ impl<'a> Checker<'a> {
 
     fn surface(&mut self, name: &'a Ident, members: &'a [Member], span: Span) -> Option<Surface> {
         let mut field_def = None;
+        // The first `f` member, of either form: every later one is a duplicate.
+        let mut first_f: Option<&Ident> = None;
         for member in members {
+            let key = match member {
+                Member::Function { name, .. } => name,
+                Member::Assign { key, .. } => key,
+                Member::Error => continue,
+            };
+            if key.node != "f" {
+                continue;
+            }
+            if let Some(first) = first_f {
+                self.errors.push(CheckError::Duplicate {
+                    span: key.span,
+                    what: "key",
+                    name: key.node.clone(),
+                    first: first.span,
+                });
+                continue;
+            }
+            first_f = Some(key);
             match member {
                 Member::Function {
                     name: f,
                     args,
                     body,
-                } if f.node == "f" => {
+                } => {
                     if args.len() == 1 || args.len() == 4 {
                         field_def = Some((f, args, body));
                     } else {
@@ -194,13 +214,12 @@ impl<'a> Checker<'a> {
                         });
                     }
                 }
-                Member::Assign { key, .. } if key.node == "f" => {
+                _ => {
                     self.errors.push(CheckError::BadFieldSignature {
                         span: key.span,
                         found: 0,
                     });
                 }
-                _ => {}
             }
         }
         let settings = members.iter().filter(|m| match m {
@@ -278,7 +297,8 @@ impl<'a> Checker<'a> {
             }
         }
         let root = self.float(&mut frame, body)?;
-        if frame.ctx.len() > super::MAX_FIELD_NODES {
+        // The nodes the last expression built are counted here.
+        if self.step(&mut frame, body.span) {
             return None;
         }
         frame.ctx.set_span(root, body.span);

@@ -81,3 +81,47 @@ impl Value {
         })
     }
 }
+
+impl Value {
+    /// Appends words that identify this value exactly, for the inlining
+    /// memo: a number is its hash-consed node (equal ids, equal values),
+    /// any other value its type and the bit patterns of its data, so two
+    /// keys are equal exactly when the values are the same.
+    pub fn push_key(&self, key: &mut Vec<u64>) {
+        let bits = |key: &mut Vec<u64>, xs: &[f64]| key.extend(xs.iter().map(|x| x.to_bits()));
+        match self {
+            Value::Float(id) => key.extend([0, id.index() as u64]),
+            Value::Vec4(ids) => {
+                key.push(1);
+                key.extend(ids.iter().map(|id| id.index() as u64));
+            }
+            Value::Color(c) => {
+                key.push(2);
+                bits(key, &c.to_array());
+            }
+            Value::Rotation(m) => {
+                key.push(3);
+                bits(key, &m.to_cols_array());
+            }
+            Value::Box(d) => {
+                key.push(4);
+                bits(key, &d.lo.to_array());
+                bits(key, &d.hi.to_array());
+            }
+            Value::Material(m) => {
+                key.push(5);
+                for c in [m.ambient, m.diffuse, m.specular] {
+                    bits(key, &c.to_array());
+                }
+                bits(key, &[m.ka, m.kd, m.ks, m.shininess]);
+            }
+            Value::List(items) => {
+                key.extend([6, items.len() as u64]);
+                for item in items {
+                    item.push_key(key);
+                }
+            }
+            Value::Poison => key.push(7),
+        }
+    }
+}

@@ -420,7 +420,8 @@ impl Context {
             BinaryOp::Pow => {
                 let exponent = self.const_value(b)?;
                 let n = exponent as i32;
-                (f64::from(n) == exponent && n.abs() <= MAX_INTEGER_POWER).then(|| self.powi(a, n))
+                (f64::from(n) == exponent && n.unsigned_abs() <= MAX_INTEGER_POWER.unsigned_abs())
+                    .then(|| self.powi(a, n))
             }
             BinaryOp::Min | BinaryOp::Max if a == b => Some(a),
             _ => None,
@@ -470,8 +471,10 @@ impl Context {
         let (base_a, m) = base_and_exponent(self, a);
         let (base_b, n) = base_and_exponent(self, b);
         let sum = m.checked_add(n)?;
-        (base_a == base_b && (m != 1 || n != 1) && sum.abs() <= MAX_INTEGER_POWER)
-            .then(|| self.powi(base_a, sum))
+        (base_a == base_b
+            && (m != 1 || n != 1)
+            && sum.unsigned_abs() <= MAX_INTEGER_POWER.unsigned_abs())
+        .then(|| self.powi(base_a, sum))
     }
 
     /// `a ^ n` for any i32 n: a [`Node::PowI`] for |n| <= [`MAX_EXPONENT`],
@@ -491,7 +494,10 @@ impl Context {
             _ => match self.node(a) {
                 Node::PowI(base, m) => match m.checked_mul(n) {
                     // (b^m)^n = b^(mn) holds for every b only when m is odd or n is even.
-                    Some(mn) if (m % 2 != 0 || n % 2 == 0) && mn.abs() <= MAX_INTEGER_POWER => {
+                    Some(mn)
+                        if (m % 2 != 0 || n % 2 == 0)
+                            && mn.unsigned_abs() <= MAX_INTEGER_POWER.unsigned_abs() =>
+                    {
                         self.powi(base, mn)
                     }
                     _ => self.intern(Node::PowI(a, n)),

@@ -3,7 +3,7 @@ use std::collections::HashMap;
 use proptest::prelude::*;
 
 use super::*;
-use crate::ir::{ParamId, MAX_INTEGER_POWER};
+use crate::ir::{ParamId, MAX_EXPONENT, MAX_INTEGER_POWER};
 
 fn same(a: f64, b: f64) -> bool {
     a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
@@ -130,7 +130,10 @@ fn step() -> impl Strategy<Value = Step> {
         any::<usize>(),
         any::<usize>(),
         prop_oneof![-3.0..3.0f64, Just(0.5), Just(2.0)],
-        -MAX_INTEGER_POWER..=MAX_INTEGER_POWER,
+        prop_oneof![
+            -MAX_INTEGER_POWER..=MAX_INTEGER_POWER,
+            -MAX_EXPONENT..=MAX_EXPONENT
+        ],
     )
         .prop_map(|(kind, a, b, constant, exponent)| Step {
             kind,

@@ -153,6 +153,44 @@ pub fn inverse_square_gradient(x: f64, _y: f64, _z: f64, _w: f64) -> (f64, [f64;
     (x.powi(-2), [-2.0 * x.powi(-3), 0.0, 0.0, 0.0])
 }
 
+/// Surface `highest_power`: F(x, y, z, w) at a point; F < 0 inside, F > 0 outside,
+/// F = 0 on the surface.
+pub fn highest_power_point(x: f64, _y: f64, _z: f64, _w: f64) -> f64 {
+    x.powi(65535)
+}
+
+/// Surface `highest_power`: the natural interval extension of F, an enclosure of
+/// F over the box x × y × z × w. If it excludes 0, the box misses the surface.
+pub fn highest_power_interval(x: Interval, _y: Interval, _z: Interval, _w: Interval) -> Interval {
+    x.powi(65535)
+}
+
+/// Surface `highest_power`: F and its gradient (dF/dx, dF/dy, dF/dz, dF/dw) at a point,
+/// computed together so that they share their subexpressions.
+pub fn highest_power_gradient(x: f64, _y: f64, _z: f64, _w: f64) -> (f64, [f64; 4]) {
+    (x.powi(65535), [65535.0 * x.powi(65534), 0.0, 0.0, 0.0])
+}
+
+/// Surface `lowest_power`: F(x, y, z, w) at a point; F < 0 inside, F > 0 outside,
+/// F = 0 on the surface.
+pub fn lowest_power_point(x: f64, _y: f64, _z: f64, _w: f64) -> f64 {
+    x.powi(-65536)
+}
+
+/// Surface `lowest_power`: the natural interval extension of F, an enclosure of
+/// F over the box x × y × z × w. If it excludes 0, the box misses the surface.
+pub fn lowest_power_interval(x: Interval, _y: Interval, _z: Interval, _w: Interval) -> Interval {
+    x.powi(-65536)
+}
+
+/// Surface `lowest_power`: F and its gradient (dF/dx, dF/dy, dF/dz, dF/dw) at a point,
+/// computed together so that they share their subexpressions.
+pub fn lowest_power_gradient(x: f64, _y: f64, _z: f64, _w: f64) -> (f64, [f64; 4]) {
+    let f = x.powi(-65536);
+    let dx = -65536.0 * x.powf(-65537.0);
+    (f, [dx, 0.0, 0.0, 0.0])
+}
+
 /// Surface `real_power`: F(x, y, z, w) at a point; F < 0 inside, F > 0 outside,
 /// F = 0 on the surface.
 pub fn real_power_point(x: f64, y: f64, _z: f64, _w: f64) -> f64 {
@@ -707,6 +745,18 @@ pub const SURFACES: &[Registered] = &[
         |v, _| inverse_square_point(v[0], v[1], v[2], v[3]),
         |v, _| inverse_square_interval(v[0], v[1], v[2], v[3]),
         |v, _| inverse_square_gradient(v[0], v[1], v[2], v[3]),
+    ),
+    (
+        "highest_power",
+        |v, _| highest_power_point(v[0], v[1], v[2], v[3]),
+        |v, _| highest_power_interval(v[0], v[1], v[2], v[3]),
+        |v, _| highest_power_gradient(v[0], v[1], v[2], v[3]),
+    ),
+    (
+        "lowest_power",
+        |v, _| lowest_power_point(v[0], v[1], v[2], v[3]),
+        |v, _| lowest_power_interval(v[0], v[1], v[2], v[3]),
+        |v, _| lowest_power_gradient(v[0], v[1], v[2], v[3]),
     ),
     (
         "real_power",

@@ -43,7 +43,10 @@ fn mkfifo(path: &Path) {
 fn check_quickly(path: &Path) -> std::io::Result<Checked> {
     let (send, receive) = mpsc::channel();
     let path = path.to_path_buf();
-    std::thread::spawn(move || send.send(check_file(&path)));
+    std::thread::spawn(move || {
+        // The receiver is gone only when the test has failed already.
+        let _ = send.send(check_file(&path));
+    });
     receive
         .recv_timeout(Duration::from_secs(20))
         .expect("check_file blocked")

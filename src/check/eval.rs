@@ -3,8 +3,12 @@
 //! In: AST expressions and the scene's global definitions. Out: [`Value`]s
 //! whose numbers are nodes of the frame's IR [`Context`], with errors
 //! pushed onto the checker's list. Functions are inlined at each call;
-//! a call with the same arguments in the same context is evaluated once,
-//! so inlining costs what the DAG costs, not what the tree would.
+//! a call with the same arguments in the same context (the same nodes, or
+//! the same constant colours, rotations, boxes, materials) is evaluated
+//! once, so inlining costs what the DAG costs, not what the tree would.
+//! What no memo can share (calls with ever new arguments) is bounded by
+//! one step budget for the whole check, [`super::MAX_EXPANSION_STEPS`]:
+//! every expression evaluated, call made and node built is a step.
 //!
 //! Every function is also checked once on its own ("generic" mode, with
 //! placeholder arguments), so errors in a function nobody calls are still

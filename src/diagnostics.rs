@@ -43,6 +43,14 @@ impl Sources {
         self.files.add(name, text)
     }
 
+    /// The length of all the loaded files together.
+    pub fn bytes(&self) -> usize {
+        (0..self.char_counts.len())
+            .filter_map(|file| self.text(file))
+            .map(str::len)
+            .sum()
+    }
+
     pub fn name(&self, file: FileId) -> &str {
         self.files
             .get(file)

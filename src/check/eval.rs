@@ -27,7 +27,7 @@ use super::constant::{Constant, Folded};
 use super::error::{Arity, CheckError};
 use super::scope::Scope;
 use super::value::{Type, Value};
-use super::{suggest, Checker, Entered, GlobalKind, MAX_EXPANSION_STEPS, MAX_FIELD_NODES};
+use super::{suggest, Checker, Entered, GlobalKind, MAX_FIELD_NODES};
 
 /// How a frame treats values that are not compile-time constants.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -313,7 +313,8 @@ impl<'a> Checker<'a> {
     }
 
     /// Counts one step, and the IR nodes built since the last one, against
-    /// [`MAX_EXPANSION_STEPS`], and checks the frame's node budget; `true`
+    /// the check's step budget ([`MAX_EXPANSION_STEPS`] or more for long
+    /// sources), and checks the frame's node budget; `true`
     /// when evaluation must stop. Each budget is reported once, at the
     /// outermost call that led here, with the chain of calls.
     pub(super) fn step(&mut self, frame: &mut Frame<'a>, span: Span) -> bool {
@@ -323,13 +324,13 @@ impl<'a> Checker<'a> {
         let built = frame.ctx.len() - frame.counted;
         frame.counted = frame.ctx.len();
         self.steps += 1 + built;
-        if self.steps > MAX_EXPANSION_STEPS {
+        if self.steps > self.step_budget {
             self.exhausted = true;
             let (span, chain) = self.expansion_site(span);
             self.errors.push(CheckError::ExpansionTooLarge {
                 span,
                 chain,
-                limit: MAX_EXPANSION_STEPS,
+                limit: self.step_budget,
             });
             return true;
         }

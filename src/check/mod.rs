@@ -46,14 +46,20 @@ pub const MAX_CALL_DEPTH: usize = 64;
 /// field may not take the whole budget, and a field that is large without
 /// calls that multiply is reported as large, not as expanding.
 pub const MAX_FIELD_NODES: usize = 500_000;
-/// The most work one check may spend evaluating: every expression
+/// The least work one check may spend evaluating: every expression
 /// evaluated, every function call (memoized or not) and every IR node
 /// built counts one step, summed over all fields, consts, settings and
-/// functions' own checks. It bounds time and memory for any call pattern:
-/// a chain of functions that call the next twice with different
-/// arguments doubles at each level, and stops here with an error that
-/// names the chain.
+/// functions' own checks. A check may take [`STEPS_PER_SOURCE_BYTE`] steps
+/// per byte of its sources when that is more, so that a long scene (a
+/// polynomial of 100,000 terms) checks, while the budget still bounds the
+/// work to a constant times the input. It bounds time and memory for any
+/// call pattern: a chain of functions that call the next twice with
+/// different arguments doubles at each level, and stops here with an
+/// error that names the chain.
 pub const MAX_EXPANSION_STEPS: usize = 1_000_000;
+/// The steps a check may take per byte of its sources, past [`MAX_EXPANSION_STEPS`]:
+/// checking a function and inlining it once takes about three per byte.
+pub const STEPS_PER_SOURCE_BYTE: usize = 4;
 /// The longest chain of imports.
 pub const MAX_IMPORT_DEPTH: usize = 32;
 /// The most candidate names one check compares in search of suggestions
@@ -111,7 +117,7 @@ fn check_on_this_thread(name: &str, path: Option<&Path>, bytes: &[u8]) -> Checke
     let mut sources = Sources::new();
     let loaded = load::load(&mut sources, name, path, bytes);
     let mut problems = loaded.problems;
-    let mut checker = Checker::new(&loaded.modules);
+    let mut checker = Checker::new(&loaded.modules, sources.bytes());
     let scene = checker.scene(&loaded.modules);
     problems.extend(checker.errors.into_iter().map(Problem::Check));
     problems.sort_by_key(|p| (p.span().file, p.span().start));
@@ -167,8 +173,10 @@ pub struct Checker<'a> {
     fn_states: HashMap<&'a str, FnState>,
     /// The functions and consts being evaluated, outermost first.
     in_progress: Vec<Entered<'a>>,
-    /// Steps taken so far, against [`MAX_EXPANSION_STEPS`].
+    /// Steps taken so far, against `step_budget`.
     steps: usize,
+    /// [`MAX_EXPANSION_STEPS`] or [`STEPS_PER_SOURCE_BYTE`] per byte of the sources.
+    step_budget: usize,
     /// Set once the step budget ran out (and was reported): from then on
     /// every evaluation yields `Poison` at once.
     exhausted: bool,
@@ -183,13 +191,14 @@ pub struct Checker<'a> {
 }
 
 impl<'a> Checker<'a> {
-    fn new(modules: &'a [LoadedModule]) -> Self {
+    fn new(modules: &'a [LoadedModule], source_bytes: usize) -> Self {
         let mut checker = Checker {
             globals: HashMap::new(),
             consts: HashMap::new(),
             fn_states: HashMap::new(),
             in_progress: Vec::new(),
             steps: 0,
+            step_budget: MAX_EXPANSION_STEPS.max(STEPS_PER_SOURCE_BYTE * source_bytes),
             exhausted: false,
             too_deep: false,
             params: Vec::new(),

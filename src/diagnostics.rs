@@ -6,12 +6,14 @@
 //! [`Sources`] they point into. Out: rendered text or JSON values. The
 //! wording of every message lives in this file.
 
+mod excerpt;
+
 use codespan_reporting::diagnostic::{Diagnostic, Label, Severity};
 use codespan_reporting::files::{Files, SimpleFiles};
 use codespan_reporting::term;
 use serde::Serialize;
 
-use crate::check::{Allowed, Arity, CameraDefect, CheckError};
+use crate::check::{Allowed, Arity, CameraDefect, CheckError, FileKind, Unreadable};
 use crate::span::{FileId, Span};
 use crate::syntax::SyntaxError;
 
@@ -19,7 +21,13 @@ use crate::syntax::SyntaxError;
 #[derive(Default)]
 pub struct Sources {
     files: SimpleFiles<String, String>,
+    /// Per file, how many chars precede every [`CHAR_CHECKPOINT`]-th byte,
+    /// so that a column is found in bounded time on a line of any length.
+    char_counts: Vec<Vec<usize>>,
 }
+
+/// The spacing, in bytes, of [`Sources`]'s char counts.
+const CHAR_CHECKPOINT: usize = 4096;
 
 impl Sources {
     pub fn new() -> Self {
@@ -27,7 +35,20 @@ impl Sources {
     }
 
     pub fn add(&mut self, name: String, text: String) -> FileId {
+        let mut counts = vec![0];
+        for chunk in text.as_bytes().chunks(CHAR_CHECKPOINT) {
+            counts.push(counts.last().unwrap() + chars_in(chunk));
+        }
+        self.char_counts.push(counts);
         self.files.add(name, text)
+    }
+
+    /// The length of all the loaded files together.
+    pub fn bytes(&self) -> usize {
+        (0..self.char_counts.len())
+            .filter_map(|file| self.text(file))
+            .map(str::len)
+            .sum()
     }
 
     pub fn name(&self, file: FileId) -> &str {
@@ -43,10 +64,28 @@ impl Sources {
 
     /// 1-based line and column (in characters) of a byte offset.
     pub fn line_column(&self, file: FileId, offset: u32) -> (usize, usize) {
-        self.files
-            .location(file, offset as usize)
-            .map_or((1, 1), |l| (l.line_number, l.column_number))
+        let offset = offset as usize;
+        let (Ok(line), Some(text)) = (self.files.line_index(file, offset), self.text(file)) else {
+            return (1, 1);
+        };
+        let line_start = self.files.line_range(file, line).map_or(0, |r| r.start);
+        let column =
+            self.chars_before(file, text, offset) - self.chars_before(file, text, line_start);
+        (line + 1, column + 1)
     }
+
+    /// How many chars of `file` (whose text is `text`) start before byte `offset`.
+    fn chars_before(&self, file: FileId, text: &str, offset: usize) -> usize {
+        let offset = offset.min(text.len());
+        let checkpoint = offset / CHAR_CHECKPOINT;
+        let counted = self.char_counts[file][checkpoint];
+        counted + chars_in(&text.as_bytes()[checkpoint * CHAR_CHECKPOINT..offset])
+    }
+}
+
+/// The chars that start in `bytes` of UTF-8: every byte but continuation bytes.
+fn chars_in(bytes: &[u8]) -> usize {
+    bytes.iter().filter(|&&b| (b as i8) >= -0x40).count()
 }
 
 /// Anything a phase found wrong (or worth a warning).
@@ -97,6 +136,50 @@ fn hinted(mut d: Diagnostic<FileId>, hint: Option<String>) -> Diagnostic<FileId>
         label.message = hint;
     }
     d
+}
+
+impl std::fmt::Display for Unreadable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Unreadable::Io(reason) => f.write_str(reason),
+            Unreadable::NotAFile(kind) => {
+                let kind = match kind {
+                    FileKind::Directory => "a directory",
+                    FileKind::NamedPipe => "a named pipe",
+                    FileKind::CharDevice => "a character device",
+                    FileKind::BlockDevice => "a block device",
+                    FileKind::Socket => "a socket",
+                    FileKind::Other => "not a regular file",
+                };
+                write!(f, "it is {kind}; only regular files are read")
+            }
+            Unreadable::TooLarge { limit } => {
+                write!(f, "it is larger than {} MiB", limit >> 20)
+            }
+            Unreadable::TooDeep { limit } => write!(f, "imports nest deeper than {limit} files"),
+        }
+    }
+}
+
+/// Why inlining grows, for the errors of the expansion budgets.
+const EXPANSION_NOTE: &str = "every call is inlined, and only calls with identical arguments \
+     share their expansion: a function that calls the next several times with different \
+     arguments multiplies the size at each level";
+
+/// `a → b → c`, with the middle of a long chain left out so it stays one
+/// readable line: `a40 → a39 → a38 → … 33 more … → a4 → a3`.
+fn call_chain(chain: &[String]) -> String {
+    const HEAD: usize = 3;
+    const TAIL: usize = 2;
+    if chain.len() <= HEAD + TAIL + 1 {
+        return chain.join(" → ");
+    }
+    let left_out = chain.len() - HEAD - TAIL;
+    format!(
+        "{} → … {left_out} more … → {}",
+        chain[..HEAD].join(" → "),
+        chain[chain.len() - TAIL..].join(" → ")
+    )
 }
 
 fn did_you_mean(suggestion: &Option<String>) -> Option<String> {
@@ -435,7 +518,7 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
         ),
         E::ImportNotFound { span, path, reason } => hinted(
             error(format!("cannot import `{path}`"), *span),
-            Some(reason.clone()),
+            Some(reason.to_string()),
         ),
         E::UnknownLibrary {
             span,
@@ -458,18 +541,48 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
             ),
             Some("imported files hold only import, const, param and fn".into()),
         ),
-        E::TooLarge { span, limit } => hinted(
-            error(
+        E::TooLarge { span, limit, chain } => {
+            let d = error(
                 format!("this field has more than {limit} distinct nodes"),
                 *span,
+            );
+            match chain.is_empty() {
+                true => hinted(d, Some("simplify the expression".into())),
+                false => hinted(d, Some(format!("while inlining {}", call_chain(chain))))
+                    .with_notes(vec![EXPANSION_NOTE.into()]),
+            }
+        }
+        E::ExpansionTooLarge { span, limit, chain } => {
+            let d = match chain.is_empty() {
+                true => hinted(
+                    error("this scene is too large to check", *span),
+                    Some(format!("checking it takes more than {limit} steps")),
+                ),
+                false => hinted(
+                    error("this call expands too much when inlined", *span),
+                    Some(format!("inlining {}", call_chain(chain))),
+                )
+                .with_notes(vec![format!(
+                    "the check stopped after {limit} steps (expressions evaluated, calls \
+                     made, nodes built); {EXPANSION_NOTE}"
+                )]),
+            };
+            d
+        }
+        E::CallsTooDeep { span, limit, chain } => hinted(
+            error(
+                format!("function calls nested more than {limit} deep"),
+                *span,
             ),
-            Some("simplify the expression".into()),
+            Some(format!("calling {}", call_chain(chain))),
         ),
-        E::CallsTooDeep { span, limit } => error(
-            format!("function calls nested more than {limit} deep"),
-            *span,
+        E::ExponentTooLarge { span, limit } => hinted(
+            error("this integer exponent is too large", *span),
+            Some(format!(
+                "an integer power `x^n` needs -{limit} <= n <= {limit}; \
+                 a real power such as `x^100000.0` has no limit"
+            )),
         ),
-        E::ExponentTooLarge { span } => error("this integer exponent is too large", *span),
         E::NoLights { span } => Diagnostic::warning()
             .with_message("the scene has no lights: only ambient light will show")
             .with_labels(vec![primary(*span)])
@@ -495,8 +608,14 @@ pub fn render(sources: &Sources, problems: &[Problem]) -> String {
     let config = term::Config::default();
     let mut out = String::new();
     for problem in problems {
+        let diagnostic = problem.to_diagnostic();
         // Rendering only fails on spans outside their file, which the phases never make.
-        let _ = term::emit_to_string(&mut out, &config, &sources.files, &problem.to_diagnostic());
+        let _ = if excerpt::needs_excerpts(sources, &diagnostic) {
+            let (excerpts, diagnostic) = excerpt::excerpt(sources, diagnostic);
+            term::emit_to_string(&mut out, &config, &excerpts, &diagnostic)
+        } else {
+            term::emit_to_string(&mut out, &config, &sources.files, &diagnostic)
+        };
     }
     out
 }

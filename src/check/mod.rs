@@ -9,8 +9,9 @@
 //! become one namespace; every function is checked once on its own; then
 //! the root file's scene items are evaluated into the IR (`scene`).
 //! Untrusted input is bounded: expressions by the parser's depth limit,
-//! calls by [`MAX_CALL_DEPTH`], fields by [`MAX_FIELD_NODES`], imports by
-//! [`MAX_IMPORT_DEPTH`].
+//! calls by [`MAX_CALL_DEPTH`], fields by [`MAX_FIELD_NODES`], the whole
+//! inlining work of a check by [`MAX_EXPANSION_STEPS`], imports by
+//! [`MAX_IMPORT_DEPTH`] and every file read by [`MAX_FILE_BYTES`].
 
 mod call;
 mod constant;
@@ -18,13 +19,16 @@ mod error;
 mod eval;
 mod load;
 mod scene;
+mod scope;
 mod value;
 
+use std::cell::Cell;
 use std::collections::HashMap;
 use std::path::Path;
 
-pub use error::{Allowed, Arity, CameraDefect, CheckError};
+pub use error::{Allowed, Arity, CameraDefect, CheckError, FileKind, Unreadable};
 pub use eval::{is_builtin, PLANE_NAMES};
+pub use load::{read_source, MAX_FILE_BYTES};
 pub use scene::{MAX_IMAGE_SIDE, MAX_SAMPLES, MAX_TREE_DEPTH};
 pub use value::Type;
 
@@ -38,10 +42,34 @@ use constant::Constant;
 
 /// The deepest chain of nested function calls that is inlined.
 pub const MAX_CALL_DEPTH: usize = 64;
-/// The most IR nodes one field may have.
-pub const MAX_FIELD_NODES: usize = 1_000_000;
+/// The most IR nodes one field (or one function's own check) may have.
+/// Nodes are also steps, so this is half of [`MAX_EXPANSION_STEPS`]: one
+/// field may not take the whole budget, and a field that is large without
+/// calls that multiply is reported as large, not as expanding.
+pub const MAX_FIELD_NODES: usize = 500_000;
+/// The least work one check may spend evaluating: every expression
+/// evaluated, every function call (memoized or not) and every IR node
+/// built counts one step, summed over all fields, consts, settings and
+/// functions' own checks. A check may take [`STEPS_PER_SOURCE_BYTE`] steps
+/// per byte of its sources when that is more, so that a long scene (a
+/// polynomial of 100,000 terms) checks, while the budget still bounds the
+/// work to a constant times the input. It bounds time and memory for any
+/// call pattern: a chain of functions that call the next twice with
+/// different arguments doubles at each level, and stops here with an
+/// error that names the chain.
+pub const MAX_EXPANSION_STEPS: usize = 1_000_000;
+/// The steps a check may take per byte of its sources, past [`MAX_EXPANSION_STEPS`]:
+/// checking a function and inlining it once takes about three per byte.
+pub const STEPS_PER_SOURCE_BYTE: usize = 4;
 /// The longest chain of imports.
 pub const MAX_IMPORT_DEPTH: usize = 32;
+/// The most candidate names one check compares in search of suggestions
+/// ("did you mean ...?") for unknown names and functions: thousands of
+/// misspelt names among thousands of definitions would otherwise take
+/// quadratic time. Past it, errors come without suggestions.
+const SUGGESTION_BUDGET: usize = 1_000_000;
+/// The longest name that gets a suggestion.
+const MAX_SUGGESTED_LEN: usize = 64;
 /// The stack the checker runs on: deep enough for the parser's depth limit
 /// times the call-depth limit, whatever thread calls it.
 const CHECKER_STACK_BYTES: usize = 256 << 20;
@@ -61,9 +89,11 @@ impl Checked {
     }
 }
 
-/// Checks the scene in the file at `path`; `Err` only when it cannot be read.
+/// Checks the scene in the file at `path`; `Err` only when it cannot be
+/// read, as [`read_source`] reads it: a regular file of at most
+/// [`MAX_FILE_BYTES`], or an error (carrying an [`Unreadable`]) at once.
 pub fn check_file(path: &Path) -> std::io::Result<Checked> {
-    let bytes = std::fs::read(path)?;
+    let bytes = read_source(path)?;
     Ok(check_bytes(&path.display().to_string(), Some(path), &bytes))
 }
 
@@ -88,7 +118,7 @@ fn check_on_this_thread(name: &str, path: Option<&Path>, bytes: &[u8]) -> Checke
     let mut sources = Sources::new();
     let loaded = load::load(&mut sources, name, path, bytes);
     let mut problems = loaded.problems;
-    let mut checker = Checker::new(&loaded.modules);
+    let mut checker = Checker::new(&loaded.modules, sources.bytes());
     let scene = checker.scene(&loaded.modules);
     problems.extend(checker.errors.into_iter().map(Problem::Check));
     problems.sort_by_key(|p| (p.span().file, p.span().start));
@@ -147,6 +177,15 @@ struct Global<'a> {
     span: Span,
 }
 
+/// A function or const being evaluated, and where that began.
+#[derive(Copy, Clone, Debug)]
+struct Entered<'a> {
+    name: &'a str,
+    span: Span,
+    /// Entered from a call in the source (not a function's own check).
+    call: bool,
+}
+
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 enum FnState {
     Checking,
@@ -160,23 +199,39 @@ pub struct Checker<'a> {
     consts: HashMap<&'a str, Option<Constant>>,
     fn_states: HashMap<&'a str, FnState>,
     /// The functions and consts being evaluated, outermost first.
-    in_progress: Vec<&'a str>,
+    in_progress: Vec<Entered<'a>>,
+    /// Steps taken so far, against `step_budget`.
+    steps: usize,
+    /// [`MAX_EXPANSION_STEPS`] or [`STEPS_PER_SOURCE_BYTE`] per byte of the sources.
+    step_budget: usize,
+    /// Set once the step budget ran out (and was reported): from then on
+    /// every evaluation yields `Poison` at once.
+    exhausted: bool,
+    /// Set once calls nested deeper than [`MAX_CALL_DEPTH`] (and that was reported).
+    too_deep: bool,
     params: Vec<ir::Param>,
     /// How many params [`Checker::define`] has entered: the next one's id.
     defined_params: u32,
     errors: Vec<CheckError>,
+    /// What is left of [`SUGGESTION_BUDGET`].
+    suggestions_left: Cell<usize>,
 }
 
 impl<'a> Checker<'a> {
-    fn new(modules: &'a [LoadedModule]) -> Self {
+    fn new(modules: &'a [LoadedModule], source_bytes: usize) -> Self {
         let mut checker = Checker {
             globals: HashMap::new(),
             consts: HashMap::new(),
             fn_states: HashMap::new(),
             in_progress: Vec::new(),
+            steps: 0,
+            step_budget: MAX_EXPANSION_STEPS.max(STEPS_PER_SOURCE_BYTE * source_bytes),
+            exhausted: false,
+            too_deep: false,
             params: Vec::new(),
             defined_params: 0,
             errors: Vec::new(),
+            suggestions_left: Cell::new(SUGGESTION_BUDGET),
         };
         for loaded in modules {
             for item in &loaded.module.items {
@@ -194,6 +249,7 @@ impl<'a> Checker<'a> {
                     Item::Fn(def) => {
                         checker.generic_check(def, def.name.span);
                     }
+                    Item::Const { name, value } => checker.check_const(name, value),
                     _ => {}
                 }
             }
@@ -294,6 +350,18 @@ impl<'a> Checker<'a> {
         });
     }
 
+    /// Evaluates a const once, so that its errors are reported even when
+    /// nothing uses it (as a function's are by its generic check).
+    fn check_const(&mut self, name: &'a Ident, value: &'a Expr) {
+        let defined_here = self
+            .globals
+            .get(name.node.as_str())
+            .is_some_and(|g| g.span == name.span);
+        if defined_here {
+            self.constant(&name.node, value, name.span);
+        }
+    }
+
     /// The `key = value` members of a block, with unknown and repeated keys
     /// reported (and left out).
     fn assignments(
@@ -330,6 +398,28 @@ impl<'a> Checker<'a> {
         result
     }
 
+    /// [`suggest`] among the names of the scene, which may be many, while
+    /// the check's [`SUGGESTION_BUDGET`] lasts. Whether the budget covers a
+    /// list is decided before comparing any, so the answer never depends on
+    /// the candidates' order.
+    /// `count` bounds how many `candidates` there are: it is charged to
+    /// the budget before the candidates are listed, since listing them
+    /// all for every error is itself quadratic.
+    fn suggest_among<'c>(
+        &self,
+        name: &str,
+        count: usize,
+        candidates: impl IntoIterator<Item = &'c str>,
+    ) -> Option<String> {
+        let left = self.suggestions_left.get();
+        if count > left {
+            self.suggestions_left.set(0);
+            return None;
+        }
+        self.suggestions_left.set(left - count);
+        suggest(name, candidates)
+    }
+
     fn unknown_key(&mut self, key: &Ident, block: &'static str, keys: &[&'static str]) {
         self.errors.push(CheckError::UnknownKey {
             span: key.span,
@@ -342,11 +432,19 @@ impl<'a> Checker<'a> {
 
 /// The candidate nearest to `name`, if any is near enough to be a typo.
 /// Ties go to the alphabetically first, so suggestions are deterministic.
+/// Names longer than [`MAX_SUGGESTED_LEN`] get none: the edit distance
+/// costs the product of the lengths.
 pub fn suggest<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> Option<String> {
-    let limit = (name.chars().count() / 3).max(1);
+    let length = name.chars().count();
+    if length > MAX_SUGGESTED_LEN {
+        return None;
+    }
+    let limit = (length / 3).max(1);
     candidates
         .into_iter()
-        .filter(|c| *c != name)
+        // The distance is at least the difference in length.
+        .filter(|c| *c != name && c.len() <= 4 * MAX_SUGGESTED_LEN)
+        .filter(|c| c.chars().count().abs_diff(length) <= limit)
         .map(|c| (strsim::damerau_levenshtein(name, c), c))
         .filter(|(distance, _)| *distance <= limit)
         .min()

@@ -228,7 +228,9 @@ pub enum Node {
     Param(ParamId),
     Unary(UnaryOp, NodeId),
     Binary(BinaryOp, NodeId, NodeId),
-    /// `a ^ n` for an integer n (n is never 0 or 1: those fold).
+    /// `a ^ n` for an integer n: never 0 or 1 (those fold), and |n| is at
+    /// most [`MAX_EXPONENT`], so `n - 1` and `n + 1` are exact in i32 and n
+    /// is exact in f32 (the GPU's floats).
     PowI(NodeId, i32),
 }
 
@@ -259,6 +261,12 @@ impl Node {
 
 /// The largest |n| for which a constant real exponent becomes [`Node::PowI`].
 pub const MAX_INTEGER_POWER: i32 = 64;
+
+/// The largest |n| of a [`Node::PowI`], and of an integer power `x^n` in
+/// the language (docs/language.md): 2^16. Past it an f64 power is 0, 1 or
+/// infinite unless |x| is within 1.1% of 1, so nothing is lost; within it
+/// every evaluator's arithmetic on n (n - 1, |n|, n as f32) is exact.
+pub const MAX_EXPONENT: i32 = 1 << 16;
 
 /// A hash-consed expression arena, with the source span that first built
 /// each node kept beside it.
@@ -412,7 +420,8 @@ impl Context {
             BinaryOp::Pow => {
                 let exponent = self.const_value(b)?;
                 let n = exponent as i32;
-                (f64::from(n) == exponent && n.abs() <= MAX_INTEGER_POWER).then(|| self.powi(a, n))
+                (f64::from(n) == exponent && n.unsigned_abs() <= MAX_INTEGER_POWER.unsigned_abs())
+                    .then(|| self.powi(a, n))
             }
             BinaryOp::Min | BinaryOp::Max if a == b => Some(a),
             _ => None,
@@ -462,11 +471,20 @@ impl Context {
         let (base_a, m) = base_and_exponent(self, a);
         let (base_b, n) = base_and_exponent(self, b);
         let sum = m.checked_add(n)?;
-        (base_a == base_b && (m != 1 || n != 1) && sum.abs() <= MAX_INTEGER_POWER)
-            .then(|| self.powi(base_a, sum))
+        (base_a == base_b
+            && (m != 1 || n != 1)
+            && sum.unsigned_abs() <= MAX_INTEGER_POWER.unsigned_abs())
+        .then(|| self.powi(base_a, sum))
     }
 
+    /// `a ^ n` for any i32 n: a [`Node::PowI`] for |n| <= [`MAX_EXPONENT`],
+    /// past it the real power `a ^ n` (`powf`, equal to `powi` up to
+    /// rounding, and defined for negative `a` since n is whole).
     pub fn powi(&mut self, a: NodeId, n: i32) -> NodeId {
+        if n.unsigned_abs() > MAX_EXPONENT.unsigned_abs() {
+            let exponent = self.constant(f64::from(n));
+            return self.binary(BinaryOp::Pow, a, exponent);
+        }
         if let Some(x) = self.const_value(a) {
             return self.constant(x.powi(n));
         }
@@ -476,7 +494,10 @@ impl Context {
             _ => match self.node(a) {
                 Node::PowI(base, m) => match m.checked_mul(n) {
                     // (b^m)^n = b^(mn) holds for every b only when m is odd or n is even.
-                    Some(mn) if (m % 2 != 0 || n % 2 == 0) && mn.abs() <= MAX_INTEGER_POWER => {
+                    Some(mn)
+                        if (m % 2 != 0 || n % 2 == 0)
+                            && mn.unsigned_abs() <= MAX_INTEGER_POWER.unsigned_abs() =>
+                    {
                         self.powi(base, mn)
                     }
                     _ => self.intern(Node::PowI(a, n)),

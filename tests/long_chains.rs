@@ -12,11 +12,9 @@ mod common;
 
 use std::process::Command;
 
-use imp4::check::{check_source, Checked};
-use imp4::diagnostics::Problem;
+use imp4::check::check_source;
 use imp4::ir::Scene;
 use imp4::render::{Overrides, Picture, Renderer};
-use imp4::syntax::{SyntaxError, MAX_ERRORS_PER_FILE};
 use proptest::prelude::*;
 
 use common::rendered;
@@ -285,15 +283,14 @@ fn imp4c_emits_a_100000_term_sum_as_ir_gradient_rust_and_wgsl() {
 }
 
 #[test]
-fn a_chain_of_100000_bad_terms_reports_a_capped_list() {
+fn a_chain_of_100000_bad_terms_reports_each_in_a_window_of_its_line() {
     let field = vec!["q"; 100_000].join(" + ");
-    let checked: Checked = check_source("unknown.imp4", &scene_text(&field, 8));
+    let checked = check_source("unknown.imp4", &scene_text(&field, 8));
     assert!(checked.has_errors());
-    assert_eq!(checked.problems.len(), MAX_ERRORS_PER_FILE + 1);
-    assert!(matches!(
-        checked.problems.last(),
-        Some(Problem::Syntax(SyntaxError::TooManyErrors { .. }))
-    ));
+    assert_eq!(checked.problems.len(), 100_000);
+    // Each diagnostic quotes a window of the 400 kB line, not all of it.
+    let report = rendered(&checked);
+    assert!(report.len() < 100_000 * 600, "{} bytes", report.len());
 }
 
 /// A term of a random expression: a factor chain, as text two ways.

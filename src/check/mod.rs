@@ -36,7 +36,6 @@ use crate::diagnostics::{Problem, Sources};
 use crate::ir::{self, ParamId, Scene};
 use crate::span::Span;
 use crate::syntax::ast::{Expr, FnDef, Ident, Item, Member, Module};
-use crate::syntax::{SyntaxError, MAX_ERRORS_PER_FILE};
 
 use constant::Constant;
 
@@ -123,37 +122,11 @@ fn check_on_this_thread(name: &str, path: Option<&Path>, bytes: &[u8]) -> Checke
     problems.extend(checker.errors.into_iter().map(Problem::Check));
     problems.sort_by_key(|p| (p.span().file, p.span().start));
     let scene = scene.filter(|_| problems.iter().all(Problem::is_warning));
-    let problems = cap_per_file(problems);
     Checked {
         sources,
         problems,
         scene,
     }
-}
-
-/// The first [`MAX_ERRORS_PER_FILE`] of each file's `problems` (sorted by
-/// file and position), then one "too many errors" where the next one was.
-/// The parser caps its own errors so; this caps the checker's too, since a
-/// chain of thousands of bad terms (`q + q + ...` with `q` unknown) has an
-/// error per term, and each would print the chain's line again.
-fn cap_per_file(problems: Vec<Problem>) -> Vec<Problem> {
-    let mut kept = Vec::with_capacity(problems.len().min(2 * MAX_ERRORS_PER_FILE));
-    let mut file = None;
-    let mut count = 0;
-    for problem in problems {
-        let span = problem.span();
-        if file != Some(span.file) {
-            file = Some(span.file);
-            count = 0;
-        }
-        count += 1;
-        if count <= MAX_ERRORS_PER_FILE {
-            kept.push(problem);
-        } else if count == MAX_ERRORS_PER_FILE + 1 {
-            kept.push(Problem::Syntax(SyntaxError::TooManyErrors { span }));
-        }
-    }
-    kept
 }
 
 /// One loaded file's AST.

@@ -5,7 +5,8 @@
 //! child process: this test binary again, told by an environment variable
 //! to be the child.
 
-use std::process::Command;
+use std::io::{BufRead, BufReader};
+use std::process::{Command, Stdio};
 
 const CHILD: &str = "IMP4_TEST_PANIC_CHILD";
 
@@ -49,4 +50,41 @@ fn a_panic_on_any_thread_is_one_internal_error_line_and_exit_3() {
         "{stderr}"
     );
     assert!(!stderr.contains("panicked at"), "{stderr}");
+}
+
+/// `imp4c --emit ir big.imp4 | head -1`: the reader closes the pipe early,
+/// and imp4c ends as `cat` would, not with a panic in `print!`.
+#[test]
+#[cfg(unix)]
+fn a_closed_standard_output_ends_the_process_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    let folder = tempfile::tempdir().unwrap();
+    let scene = folder.path().join("big.imp4");
+    let terms: String = (0..20_000).map(|i| format!(" + {i} * x * y")).collect();
+    std::fs::write(
+        &scene,
+        format!(
+            "surface s {{ f(x, y, z, w) = x * x + y * y + z * z + w * w - 1{terms}; domain = box(-2, 2); }}\n\
+             camera {{ from = (0, 0, 0, 4); to = (0, 0, 0, 0); }}\n\
+             light point {{ position = (4, 4, 4, 4); }}\n"
+        ),
+    )
+    .unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_imp4c"))
+        .arg(&scene)
+        .args(["--emit", "ir"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    // The pipe is closed here, with most of the output unread.
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!first.is_empty());
+    assert!(!stderr.contains("internal error"), "{stderr}");
+    assert_eq!(output.status.signal(), Some(libc::SIGPIPE), "{stderr}");
 }

@@ -25,6 +25,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    cli::restore_sigpipe();
     let command = Cli::parse().command;
     cli::exit(cli::guarded(|| match command {
         Command::Check(args) => cli::check_command(&args),

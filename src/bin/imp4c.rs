@@ -17,6 +17,7 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
+    cli::restore_sigpipe();
     cli::quiet_headless_gpu_probe();
     let args = Cli::parse().args;
     cli::exit(cli::guarded(|| cli::compile_command(&args)))

@@ -77,6 +77,19 @@ pub fn quiet_headless_gpu_probe() {
     }
 }
 
+/// Lets a closed standard output end the process quietly, as it ends
+/// `cat`: Rust ignores SIGPIPE, so `imp4c --emit ir scene.imp4 | head`
+/// would otherwise panic in `print!` once `head` has read enough. Call it
+/// first in `main`.
+pub fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called while the process has one thread; SIG_DFL is a valid
+    // disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 /// Exits with `code`, for the binaries' `main`.
 pub fn exit(code: u8) -> ExitCode {
     ExitCode::from(code)

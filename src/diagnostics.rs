@@ -156,6 +156,11 @@ impl std::fmt::Display for Unreadable {
             Unreadable::TooLarge { limit } => {
                 write!(f, "it is larger than {} MiB", limit >> 20)
             }
+            Unreadable::OverTotal { limit } => write!(
+                f,
+                "with it, the scene and its imports would be larger than {} MiB together",
+                limit >> 20
+            ),
             Unreadable::TooDeep { limit } => write!(f, "imports nest deeper than {limit} files"),
         }
     }

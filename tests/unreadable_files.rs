@@ -11,7 +11,9 @@ use std::process::Command;
 use std::sync::mpsc;
 use std::time::Duration;
 
-use imp4::check::{check_file, CheckError, Checked, FileKind, Unreadable, MAX_FILE_BYTES};
+use imp4::check::{
+    check_file, CheckError, Checked, FileKind, Unreadable, MAX_FILE_BYTES, MAX_SOURCE_BYTES,
+};
 use imp4::diagnostics::Problem;
 
 /// A scene that imports `target` and is otherwise clean.
@@ -152,6 +154,41 @@ fn a_file_over_the_limit_is_refused_and_one_at_it_is_read() {
         .problems
         .iter()
         .any(|p| matches!(p, Problem::Check(CheckError::ImportNotFound { .. }))));
+}
+
+/// Each import within the per-file limit, but five of them together past
+/// the limit for a whole scene: the fifth is refused, so that importing
+/// many large files cannot exhaust memory.
+#[test]
+fn imports_together_are_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let part = MAX_SOURCE_BYTES / 4 - 1024;
+    assert!(part <= MAX_FILE_BYTES);
+    let mut imports = String::new();
+    for k in 0..5 {
+        // Sparse files of zeros: each is read, and is a syntax error.
+        let path = dir.path().join(format!("part{k}.imp4"));
+        std::fs::File::create(&path).unwrap().set_len(part).unwrap();
+        imports += &format!("import \"./part{k}.imp4\";\n");
+    }
+    let scene = dir.path().join("many.imp4");
+    std::fs::write(&scene, imports).unwrap();
+    let checked = check_quickly(&scene).unwrap();
+    let refused: Vec<_> = checked
+        .problems
+        .iter()
+        .filter_map(|p| match p {
+            Problem::Check(CheckError::ImportNotFound { reason, .. }) => Some(reason.clone()),
+            _ => None,
+        })
+        .collect();
+    let limit = MAX_SOURCE_BYTES;
+    assert_eq!(
+        refused,
+        [Unreadable::OverTotal { limit }],
+        "{:?}",
+        checked.problems
+    );
 }
 
 #[test]

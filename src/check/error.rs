@@ -208,6 +208,8 @@ pub enum Unreadable {
     NotAFile(FileKind),
     /// Longer than the limit (in bytes).
     TooLarge { limit: u64 },
+    /// Would make the scene and its imports longer than the limit (in bytes).
+    OverTotal { limit: u64 },
     /// Imports nested deeper than the limit (in files).
     TooDeep { limit: usize },
 }

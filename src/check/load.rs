@@ -3,7 +3,9 @@
 //!
 //! Every file is read by [`read_source`]: only regular files of at most
 //! [`MAX_FILE_BYTES`], and never blocking, so a path that names a pipe, a
-//! device or a directory is a located error, not a hang.
+//! device or a directory is a located error, not a hang. A scene and its
+//! imports together are at most [`MAX_SOURCE_BYTES`], however many files
+//! it imports.
 
 use std::collections::HashMap;
 use std::fs::{File, Metadata, OpenOptions};
@@ -21,6 +23,8 @@ use super::{CheckError, LoadedModule, MAX_IMPORT_DEPTH};
 
 /// The largest file (scene or import) that is read: 16 MiB.
 pub const MAX_FILE_BYTES: u64 = 16 << 20;
+/// The most bytes a scene and all its imports are together: 64 MiB.
+pub const MAX_SOURCE_BYTES: u64 = 64 << 20;
 
 /// Reads the regular file at `path`, of at most [`MAX_FILE_BYTES`]. Checks
 /// what the path names before opening it, opens it without blocking (on
@@ -28,7 +32,12 @@ pub const MAX_FILE_BYTES: u64 = 16 << 20;
 /// in between), and reads at most one byte more than the limit. Errors
 /// other than the system's carry an [`Unreadable`].
 pub fn read_source(path: &Path) -> io::Result<Vec<u8>> {
-    regular(&std::fs::metadata(path)?)?;
+    read_at_most(path, MAX_FILE_BYTES)
+}
+
+/// [`read_source`] with a limit of `limit` bytes.
+fn read_at_most(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
+    regular(&std::fs::metadata(path)?, limit)?;
     let mut options = OpenOptions::new();
     options.read(true);
     #[cfg(unix)]
@@ -37,13 +46,11 @@ pub fn read_source(path: &Path) -> io::Result<Vec<u8>> {
         options.custom_flags(libc::O_NONBLOCK);
     }
     let file: File = options.open(path)?;
-    regular(&file.metadata()?)?;
+    regular(&file.metadata()?, limit)?;
     let mut bytes = Vec::new();
-    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes)?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(unreadable(Unreadable::TooLarge {
-            limit: MAX_FILE_BYTES,
-        }));
+    file.take(limit + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(unreadable(Unreadable::TooLarge { limit }));
     }
     Ok(bytes)
 }
@@ -52,14 +59,12 @@ fn unreadable(reason: Unreadable) -> io::Error {
     io::Error::new(io::ErrorKind::InvalidInput, reason)
 }
 
-/// `Ok` for a regular file within the size limit.
-fn regular(metadata: &Metadata) -> io::Result<()> {
+/// `Ok` for a regular file of at most `limit` bytes.
+fn regular(metadata: &Metadata, limit: u64) -> io::Result<()> {
     let kind = metadata.file_type();
     if kind.is_file() {
-        return if metadata.len() > MAX_FILE_BYTES {
-            Err(unreadable(Unreadable::TooLarge {
-                limit: MAX_FILE_BYTES,
-            }))
+        return if metadata.len() > limit {
+            Err(unreadable(Unreadable::TooLarge { limit }))
         } else {
             Ok(())
         };
@@ -267,16 +272,29 @@ impl Loader<'_> {
                     true,
                 );
             }
-            Origin::Path(path) => match read_source(path) {
-                Ok(bytes) => {
-                    self.file(origin.clone(), display, Some(path.clone()), &bytes, true);
+            Origin::Path(path) => {
+                let left = MAX_SOURCE_BYTES.saturating_sub(self.sources.bytes() as u64);
+                match read_at_most(path, left.min(MAX_FILE_BYTES)) {
+                    Ok(bytes) => {
+                        self.file(origin.clone(), display, Some(path.clone()), &bytes, true);
+                    }
+                    Err(error) => {
+                        let reason = match Unreadable::of(&error) {
+                            Unreadable::TooLarge { limit } if limit < MAX_FILE_BYTES => {
+                                Unreadable::OverTotal {
+                                    limit: MAX_SOURCE_BYTES,
+                                }
+                            }
+                            reason => reason,
+                        };
+                        self.check_error(CheckError::ImportNotFound {
+                            span,
+                            path: display,
+                            reason,
+                        })
+                    }
                 }
-                Err(error) => self.check_error(CheckError::ImportNotFound {
-                    span,
-                    path: display,
-                    reason: Unreadable::of(&error),
-                }),
-            },
+            }
             Origin::Text => {}
         }
     }

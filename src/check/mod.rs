@@ -11,7 +11,8 @@
 //! Untrusted input is bounded: expressions by the parser's depth limit,
 //! calls by [`MAX_CALL_DEPTH`], fields by [`MAX_FIELD_NODES`], the whole
 //! inlining work of a check by [`MAX_EXPANSION_STEPS`], imports by
-//! [`MAX_IMPORT_DEPTH`] and every file read by [`MAX_FILE_BYTES`].
+//! [`MAX_IMPORT_DEPTH`], every file read by [`MAX_FILE_BYTES`] and all of
+//! them together by [`MAX_SOURCE_BYTES`].
 
 mod call;
 mod constant;
@@ -28,7 +29,7 @@ use std::path::Path;
 
 pub use error::{Allowed, Arity, CameraDefect, CheckError, FileKind, Unreadable};
 pub use eval::{is_builtin, PLANE_NAMES};
-pub use load::{read_source, MAX_FILE_BYTES};
+pub use load::{read_source, MAX_FILE_BYTES, MAX_SOURCE_BYTES};
 pub use scene::{MAX_IMAGE_SIDE, MAX_SAMPLES, MAX_TREE_DEPTH};
 pub use value::Type;
 

@@ -1,0 +1,268 @@
+//! What every fuzzed input must satisfy, shared by `tests/fuzz_scenes.rs`
+//! and the cargo-fuzz targets in `fuzz/` (which include this file with
+//! `#[path]`): it depends only on `imp4` and std. Every check panics with
+//! a message that says what failed, so that a fuzzer records the input.
+
+use imp4::check::Checked;
+use imp4::diagnostics::{render, to_json};
+
+/// Every span of every problem lies inside its file on character
+/// boundaries, and the report renders as text and as JSON.
+pub fn assert_diagnostics_sound(checked: &Checked) {
+    for problem in &checked.problems {
+        for label in &problem.to_diagnostic().labels {
+            let text = checked
+                .sources
+                .text(label.file_id)
+                .unwrap_or_else(|| panic!("{problem:?} points to no file"));
+            let range = label.range.clone();
+            assert!(
+                range.start <= range.end && text.get(range.clone()).is_some(),
+                "{problem:?}: {range:?} is not inside a file of {} bytes",
+                text.len()
+            );
+        }
+    }
+    render(&checked.sources, &checked.problems);
+    to_json(&checked.sources, &checked.problems);
+    assert_eq!(
+        checked.scene.is_some(),
+        !checked.has_errors(),
+        "a scene comes back exactly when there is no error"
+    );
+}
+
+/// Makes the current folder a fresh empty one (once per process), so that
+/// `./` imports of fuzzed text find nothing.
+pub fn enter_empty_folder() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let dir = std::env::temp_dir().join(format!("imp4-fuzz-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("cannot make an empty folder");
+        std::env::set_current_dir(&dir).expect("cannot enter the empty folder");
+    });
+}
+
+// ----- generated scenes through the whole pipeline ----------------------
+
+use imp4::check::check_source;
+use imp4::codegen::rust::emit_rust;
+use imp4::codegen::wgsl::{emit_wgsl, validate};
+use imp4::deriv::gradient;
+use imp4::eval::{gradient_tape, IntervalEvaluator, PointEvaluator, Tape};
+use imp4::interval::Interval;
+use imp4::ir::{Field, Scene};
+use imp4::render::{Overrides, Renderer};
+
+use super::scene_gen::{Entropy, GeneratedScene, SplitMix};
+
+/// How much each generated scene is driven through.
+#[derive(Copy, Clone, Debug)]
+pub struct Effort {
+    /// Random boxes per surface and param set.
+    pub boxes: usize,
+    /// Random points inside each box.
+    pub points: usize,
+    /// Picture size (square) and the most tree depth and samples.
+    pub side: u32,
+    pub tree_depth: u32,
+    pub samples: u32,
+}
+
+impl Default for Effort {
+    fn default() -> Self {
+        Effort {
+            boxes: 12,
+            points: 6,
+            side: 8,
+            tree_depth: 2,
+            samples: 24,
+        }
+    }
+}
+
+fn unit(rng: &mut SplitMix) -> f64 {
+    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn uniform(rng: &mut SplitMix, lo: f64, hi: f64) -> f64 {
+    (lo + (hi - lo) * unit(rng)).clamp(lo, hi)
+}
+
+fn same(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+/// Checks a generated scene, which must check clean, and drives it
+/// through every later phase; panics, saying what and where, on the first
+/// disagreement. `seed` draws the params, boxes and points.
+pub fn drive(generated: &GeneratedScene, seed: u64, effort: Effort) {
+    let text = &generated.text;
+    let checked = check_source("generated.imp4", text);
+    assert_diagnostics_sound(&checked);
+    let report = render(&checked.sources, &checked.problems);
+    let scene = checked
+        .scene
+        .unwrap_or_else(|| panic!("a generated scene does not check:\n{report}\n{text}"));
+    assert_eq!(scene.surfaces.len(), generated.surfaces, "{text}");
+    assert_eq!(scene.params.len(), generated.params.len(), "{text}");
+    let mut rng = SplitMix(seed);
+    let mut param_sets = vec![scene.default_params()];
+    param_sets.push(
+        scene
+            .params
+            .iter()
+            .map(|p| {
+                p.range
+                    .map_or(p.default, |(lo, hi)| uniform(&mut rng, lo, hi))
+            })
+            .collect(),
+    );
+    for surface in &scene.surfaces {
+        for params in &param_sets {
+            if let Err(message) =
+                fields_agree(&surface.field, &surface.domain, params, &mut rng, effort)
+            {
+                panic!(
+                    "surface {}, params {params:?}: {message}\n{text}",
+                    surface.name
+                );
+            }
+        }
+    }
+    generated_code(&scene, text);
+    picture(&scene, &param_sets[1], effort, text);
+}
+
+/// The point, interval and gradient tapes of `field` against the IR's
+/// reference semantics (`Context::eval_point` of F and its symbolic
+/// partials), on random boxes in and around `domain`: point values equal
+/// the reference bit for bit (or both NaN), and each box's interval holds
+/// F at every finite point drawn inside it (tests/conformance.rs's rules).
+fn fields_agree(
+    field: &Field,
+    domain: &imp4::ir::Domain,
+    params: &[f64],
+    rng: &mut SplitMix,
+    effort: Effort,
+) -> Result<(), String> {
+    let mut context = field.context.clone();
+    let partials = gradient(&mut context, field.root);
+    let tape = Tape::new(&field.context, &[field.root]);
+    let mut point = PointEvaluator::new(tape.clone());
+    let mut interval = IntervalEvaluator::new(tape);
+    let mut with_gradient = PointEvaluator::new(gradient_tape(field));
+    let (lo, hi) = (domain.lo.to_array(), domain.hi.to_array());
+    for b in 0..effort.boxes {
+        // The whole domain, a point box, or a random sub-box (a little
+        // beyond the domain at times).
+        let boxed: [Interval; 4] = std::array::from_fn(|i| {
+            let (l, h) = (lo[i], hi[i]);
+            match b {
+                0 => Interval::new(l, h),
+                1 => Interval::point(uniform(rng, l, h)),
+                _ => {
+                    let margin = 0.25 * (h - l);
+                    let a = uniform(rng, l - margin, h + margin);
+                    let c = uniform(rng, l - margin, h + margin);
+                    Interval::new(a.min(c), a.max(c))
+                }
+            }
+        });
+        let enclosure = interval.eval(boxed, params)[0];
+        for k in 0..effort.points {
+            let p: [f64; 4] = std::array::from_fn(|i| {
+                let (l, h) = (boxed[i].lo, boxed[i].hi);
+                match k {
+                    0 => l,
+                    1 => h,
+                    _ => uniform(rng, l, h),
+                }
+            });
+            let value = context.eval_point(field.root, p, params);
+            let f = point.eval(p, params)[0];
+            if !same(f, value) {
+                return Err(format!("point tape {f} != reference {value} at {p:?}"));
+            }
+            let g = with_gradient.eval(p, params);
+            let reference = partials.map(|d| context.eval_point(d, p, params));
+            if !same(g[0], value) || (0..4).any(|i| !same(g[i + 1], reference[i])) {
+                return Err(format!(
+                    "gradient tape {g:?} != reference ({value}, {reference:?}) at {p:?}"
+                ));
+            }
+            if !value.is_finite() {
+                continue;
+            }
+            if !(enclosure.is_nai() || enclosure.contains(value)) {
+                return Err(format!(
+                    "interval tape over {boxed:?} gives {enclosure:?}, which misses F{p:?} = {value}"
+                ));
+            }
+            let degenerate = interval.eval(p.map(Interval::point), params)[0];
+            if !(degenerate.is_nai() || degenerate.contains(value)) {
+                return Err(format!(
+                    "interval tape over [p, p] gives {degenerate:?}, which misses F{p:?} = {value}"
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The generated Rust and WGSL: produced deterministically (twice from
+/// one scene, and again from a second check of the same text), with
+/// every surface's functions; the WGSL validates with naga.
+fn generated_code(scene: &Scene, text: &str) {
+    let rust = emit_rust(scene);
+    assert_eq!(
+        rust,
+        emit_rust(scene),
+        "emit_rust differs between two runs\n{text}"
+    );
+    let again = check_source("generated.imp4", text)
+        .scene
+        .expect("the scene checked a moment ago");
+    assert_eq!(
+        rust,
+        emit_rust(&again),
+        "emit_rust differs between two checks\n{text}"
+    );
+    for surface in &scene.surfaces {
+        for suffix in ["point", "interval", "gradient"] {
+            let name = format!("pub fn {}_{suffix}(", surface.name);
+            assert!(
+                rust.contains(&name),
+                "no `{name}` in the generated Rust\n{text}"
+            );
+        }
+    }
+    let wgsl = emit_wgsl(scene, None);
+    assert_eq!(
+        wgsl,
+        emit_wgsl(&again, None),
+        "emit_wgsl differs between two checks\n{text}"
+    );
+    if let Err(invalid) = validate(&wgsl) {
+        panic!("the generated WGSL does not validate: {invalid}\n{text}");
+    }
+    imp4::ir::print_scene(scene);
+}
+
+/// A tiny CPU picture, which must come out whole.
+fn picture(scene: &Scene, params: &[f64], effort: Effort, text: &str) {
+    let overrides = Overrides {
+        width: Some(effort.side),
+        height: Some(effort.side),
+        tree_depth: Some(scene.render.tree_depth.min(effort.tree_depth)),
+        samples: Some(scene.render.samples.min(effort.samples)),
+    };
+    let renderer = Renderer::new(scene, params.to_vec(), overrides)
+        .unwrap_or_else(|e| panic!("no 16-tree: {e}\n{text}"));
+    let (picture, _) = renderer.render_cpu(&|| ());
+    assert_eq!(
+        (picture.width, picture.height),
+        (effort.side, effort.side),
+        "{text}"
+    );
+}

@@ -51,7 +51,7 @@ use imp4::codegen::wgsl::{emit_wgsl, validate};
 use imp4::deriv::gradient;
 use imp4::eval::{gradient_tape, IntervalEvaluator, PointEvaluator, Tape};
 use imp4::interval::Interval;
-use imp4::ir::{Field, Scene};
+use imp4::ir::{BinaryOp, Context, Field, Node, NodeId, Scene};
 use imp4::render::{Overrides, Renderer};
 
 use super::scene_gen::{Entropy, GeneratedScene, SplitMix};
@@ -96,7 +96,8 @@ fn same(a: f64, b: f64) -> bool {
 /// Checks a generated scene, which must check clean, and drives it
 /// through every later phase; panics, saying what and where, on the first
 /// disagreement. `seed` draws the params, boxes and points.
-pub fn drive(generated: &GeneratedScene, seed: u64, effort: Effort) {
+/// Returns how many pixels of the picture hit a surface.
+pub fn drive(generated: &GeneratedScene, seed: u64, effort: Effort) -> usize {
     let text = &generated.text;
     let checked = check_source("generated.imp4", text);
     assert_diagnostics_sound(&checked);
@@ -131,7 +132,7 @@ pub fn drive(generated: &GeneratedScene, seed: u64, effort: Effort) {
         }
     }
     generated_code(&scene, text);
-    picture(&scene, &param_sets[1], effort, text);
+    picture(&scene, &param_sets[1], effort, text)
 }
 
 /// The point, interval and gradient tapes of `field` against the IR's
@@ -152,6 +153,7 @@ fn fields_agree(
     let mut point = PointEvaluator::new(tape.clone());
     let mut interval = IntervalEvaluator::new(tape);
     let mut with_gradient = PointEvaluator::new(gradient_tape(field));
+    let reachable = field.context.reachable(field.root);
     let (lo, hi) = (domain.lo.to_array(), domain.hi.to_array());
     for b in 0..effort.boxes {
         // The whole domain, a point box, or a random sub-box (a little
@@ -191,7 +193,7 @@ fn fields_agree(
                     "gradient tape {g:?} != reference ({value}, {reference:?}) at {p:?}"
                 ));
             }
-            if !value.is_finite() {
+            if !real_at(&field.context, &reachable, p, params) {
                 continue;
             }
             if !(enclosure.is_nai() || enclosure.contains(value)) {
@@ -208,6 +210,40 @@ fn fields_agree(
         }
     }
     Ok(())
+}
+
+/// Whether F at `p` is a real number computed from real numbers: every
+/// node on the way finite, and no atan2 of a zero of negative sign. Only
+/// there must an interval hold the point value (src/interval/mod.rs): at
+/// a pole (`0^-1.5`, `1/0`, `ln 0`) the point result is infinite, no real
+/// value exists, and an interval may leave it out, though later
+/// operations turn the infinity back into a finite number (`atan2(1,
+/// inf)`, `inf^-1`); outside a domain (NaN) the same; and intervals keep
+/// no sign of zero, which atan2 reads.
+fn real_at(ctx: &Context, reachable: &[NodeId], p: [f64; 4], params: &[f64]) -> bool {
+    let mut values = vec![0.0; reachable.last().map_or(0, |n| n.index() + 1)];
+    for &id in reachable {
+        let value = match ctx.node(id) {
+            Node::Const(bits) => f64::from_bits(bits),
+            Node::Var(axis) => p[axis.index()],
+            Node::Param(q) => params[q.index()],
+            Node::Unary(op, a) => op.apply(values[a.index()]),
+            Node::Binary(op, a, b) => {
+                let (a, b) = (values[a.index()], values[b.index()]);
+                let negative_zero = |x: f64| x == 0.0 && x.is_sign_negative();
+                if op == BinaryOp::Atan2 && (negative_zero(a) || negative_zero(b)) {
+                    return false;
+                }
+                op.apply(a, b)
+            }
+            Node::PowI(a, n) => f64::powi(values[a.index()], n),
+        };
+        if !value.is_finite() {
+            return false;
+        }
+        values[id.index()] = value;
+    }
+    true
 }
 
 /// The generated Rust and WGSL: produced deterministically (twice from
@@ -249,8 +285,8 @@ fn generated_code(scene: &Scene, text: &str) {
     imp4::ir::print_scene(scene);
 }
 
-/// A tiny CPU picture, which must come out whole.
-fn picture(scene: &Scene, params: &[f64], effort: Effort, text: &str) {
+/// A tiny CPU picture, which must come out whole; how many pixels hit.
+fn picture(scene: &Scene, params: &[f64], effort: Effort, text: &str) -> usize {
     let overrides = Overrides {
         width: Some(effort.side),
         height: Some(effort.side),
@@ -265,4 +301,28 @@ fn picture(scene: &Scene, params: &[f64], effort: Effort, text: &str) {
         (effort.side, effort.side),
         "{text}"
     );
+    let pixels = (effort.side * effort.side) as usize;
+    assert_eq!((picture.color.len(), picture.depth.len()), (pixels, pixels), "{text}");
+    assert!(
+        picture.color.iter().all(|c| c.is_finite()),
+        "a pixel's colour is not finite\n{text}"
+    );
+    picture.depth.iter().filter(|d| d.is_finite()).count()
+}
+
+/// A deliberately mutated scene: checking it never panics and its
+/// diagnostics are sound; when it still checks clean, its fields' tapes
+/// are built and run once.
+pub fn check_wrong(text: &str) {
+    let checked = check_source("mutated.imp4", text);
+    assert_diagnostics_sound(&checked);
+    if let Some(scene) = &checked.scene {
+        for surface in &scene.surfaces {
+            let params = scene.default_params();
+            let tape = Tape::new(&surface.field.context, &[surface.field.root]);
+            PointEvaluator::new(tape.clone()).eval([0.5; 4], &params);
+            IntervalEvaluator::new(tape).eval([Interval::new(-1.0, 1.0); 4], &params);
+            PointEvaluator::new(gradient_tape(&surface.field)).eval([0.5; 4], &params);
+        }
+    }
 }

@@ -86,6 +86,18 @@ const SHAPES: &[(&str, &[(f64, f64)])] = &[
     ("ditorus", &[(1.1, 1.4), (0.4, 0.6), (0.1, 0.3)]),
 ];
 
+/// The stdlib's shapes by name.
+pub const SHAPE_NAMES: &[&str] = &[
+    "hypersphere", "hypersphere_sdf", "tesseract", "superellipsoid", "hypercube", "duocylinder",
+    "spherinder", "cubinder", "torinder", "spheritorus", "torisphere", "tiger", "ditorus",
+];
+
+/// The stdlib's operations on fields by name.
+pub const CSG_NAMES: &[&str] = &[
+    "union", "intersection", "difference", "smooth_union", "smooth_intersection",
+    "smooth_difference", "blend", "shell",
+];
+
 /// The stdlib's operations on fields: name and number of field arguments,
 /// then whether a positive parameter (k, t, thickness) follows.
 const CSG: &[(&str, usize, bool)] = &[
@@ -919,4 +931,53 @@ fn reject(v: [f64; 4], basis: &[[f64; 4]]) -> Option<[f64; 4]> {
     }
     let n = norm(rest);
     (n > 0.25 * norm(v).max(1e-9) && n > 0.1).then(|| scale(rest, 1.0 / n))
+}
+
+/// Pieces that a mutation splices into a scene: tokens of every kind,
+/// wrong types, names of every kind and a few hostile numbers.
+const SPLICE: &[&str] = &[
+    ";", ",", "(", ")", "{", "}", "[", "]", "=", "+", "-", "*", "/", "^", ".", ":", "->",
+    "let", "fn", "const", "param", "surface", "camera", "light", "render", "import", "in",
+    "x", "p", "q1", "g1", "c1", "f", "pi", "sqrt", "min", "rgb(0, 0, 0)", "rotation(xy, 1)",
+    "box(-1, 1)", "phong { }", "(1, 2, 3)", "(1, 2, 3, 4)", "p.q", "float", "vec4", "color",
+    "rotation", "0", "1e308", "1e-320", "2147483648", "-2147483648", "1e999", "0.0", "30deg",
+    "\"shapes\"", "\"nope\"", "off", "xw", "point", "directional", "orthographic",
+];
+
+/// A random scene, then one to four mutations of its text: a piece of
+/// [`SPLICE`] inserted, a character range deleted or duplicated, a word
+/// replaced by another. The result is usually wrong, sometimes not.
+pub fn wrong_scene<E: Entropy>(e: &mut E) -> String {
+    let mut text = scene(e).text;
+    let mut generator = Generator::new(e);
+    for _ in 0..generator.range(1, 4) {
+        if text.is_empty() {
+            break;
+        }
+        let mut at = generator.below(text.len() + 1);
+        while !text.is_char_boundary(at) {
+            at -= 1;
+        }
+        let len = generator.range(1, 12);
+        let mut end = (at + len).min(text.len());
+        while !text.is_char_boundary(end) {
+            end -= 1;
+        }
+        match generator.below(4) {
+            0 => {
+                let piece = *generator.pick(SPLICE);
+                text.insert_str(at, &format!(" {piece} "));
+            }
+            1 => text.replace_range(at..end, ""),
+            2 => {
+                let copy = text[at..end].to_string();
+                text.insert_str(end, &copy);
+            }
+            _ => {
+                let piece = *generator.pick(SPLICE);
+                text.replace_range(at..end, piece);
+            }
+        }
+    }
+    text
 }

@@ -193,13 +193,20 @@ fn fields_agree(
                     "gradient tape {g:?} != reference ({value}, {reference:?}) at {p:?}"
                 ));
             }
-            if !real_at(&field.context, &reachable, p, params) {
+            let Some(magnitude) = real_at(&field.context, &reachable, p, params) else {
                 continue;
-            }
+            };
             if !(enclosure.is_nai() || enclosure.contains(value)) {
                 return Err(format!(
                     "interval tape over {boxed:?} gives {enclosure:?}, which misses F{p:?} = {value}"
                 ));
+            }
+            // Not at corners: they tie coordinates (a cube's corner has
+            // x = y = z = w), and a kink exactly at p fools central
+            // differences.
+            if k >= 2 {
+                let g: [f64; 4] = std::array::from_fn(|i| g[i + 1]);
+                finite_differences(&mut point, p, magnitude, g, params)?;
             }
             let degenerate = interval.eval(p.map(Interval::point), params)[0];
             if !(degenerate.is_nai() || degenerate.contains(value)) {
@@ -212,6 +219,57 @@ fn fields_agree(
     Ok(())
 }
 
+/// The gradient `g` of F at `p` against central differences of the
+/// point tape, by tests/conformance.rs's rule: step 1e-6 scaled to the
+/// coordinate, and a partial is judged only where F is smooth at that
+/// scale (the differences with steps h and 2h agree) and rounding is
+/// small; there they must match within 1e-6 relative. Unlike the
+/// conformance suite's fixed fields, random ones cancel: the rounding
+/// term is reckoned from `magnitude`, the largest |value| of any node of
+/// F at `p`, not from |F(p)| (`sin(1e7 + y)` moves in steps of 1e-9).
+fn finite_differences(
+    point: &mut PointEvaluator,
+    p: [f64; 4],
+    magnitude: f64,
+    g: [f64; 4],
+    params: &[f64],
+) -> Result<(), String> {
+    for i in 0..4 {
+        let mut difference = |h: f64| {
+            let (mut hi, mut lo) = (p, p);
+            hi[i] += h;
+            lo[i] -= h;
+            let up = point.eval(hi, params)[0];
+            (up - point.eval(lo, params)[0]) / (hi[i] - lo[i])
+        };
+        let h = 1e-6 * p[i].abs().max(1.0);
+        let (fd, fd2) = (difference(h), difference(2.0 * h));
+        // One-sided differences too, which a kink at p sets apart.
+        let mut one_sided = |h: f64| {
+            let mut q = p;
+            q[i] += h;
+            let there = point.eval(q, params)[0];
+            (there - point.eval(p, params)[0]) / (q[i] - p[i])
+        };
+        let (forward, backward) = (one_sided(h), one_sided(-h));
+        let scale = fd.abs().max(1.0);
+        let smooth = fd.is_finite()
+            && fd2.is_finite()
+            && (forward - backward).abs() <= 1e-4 * scale
+            && g[i].is_finite()
+            && f64::EPSILON * magnitude / h <= 1e-8 * scale
+            && (fd - fd2).abs() <= 1e-7 * scale;
+        if smooth && (g[i] - fd).abs() > 1e-6 * g[i].abs().max(1.0) {
+            return Err(format!(
+                "d/d{} at {p:?}: {}, finite difference {fd}",
+                ["x", "y", "z", "w"][i],
+                g[i]
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Whether F at `p` is a real number computed from real numbers: every
 /// node on the way finite, and no atan2 of a zero of negative sign. Only
 /// there must an interval hold the point value (src/interval/mod.rs): at
@@ -219,9 +277,11 @@ fn fields_agree(
 /// value exists, and an interval may leave it out, though later
 /// operations turn the infinity back into a finite number (`atan2(1,
 /// inf)`, `inf^-1`); outside a domain (NaN) the same; and intervals keep
-/// no sign of zero, which atan2 reads.
-fn real_at(ctx: &Context, reachable: &[NodeId], p: [f64; 4], params: &[f64]) -> bool {
+/// no sign of zero, which atan2 reads. Some(the largest |value| of a
+/// node) if so.
+fn real_at(ctx: &Context, reachable: &[NodeId], p: [f64; 4], params: &[f64]) -> Option<f64> {
     let mut values = vec![0.0; reachable.last().map_or(0, |n| n.index() + 1)];
+    let mut magnitude: f64 = 0.0;
     for &id in reachable {
         let value = match ctx.node(id) {
             Node::Const(bits) => f64::from_bits(bits),
@@ -232,18 +292,19 @@ fn real_at(ctx: &Context, reachable: &[NodeId], p: [f64; 4], params: &[f64]) -> 
                 let (a, b) = (values[a.index()], values[b.index()]);
                 let negative_zero = |x: f64| x == 0.0 && x.is_sign_negative();
                 if op == BinaryOp::Atan2 && (negative_zero(a) || negative_zero(b)) {
-                    return false;
+                    return None;
                 }
                 op.apply(a, b)
             }
             Node::PowI(a, n) => f64::powi(values[a.index()], n),
         };
         if !value.is_finite() {
-            return false;
+            return None;
         }
+        magnitude = magnitude.max(value.abs());
         values[id.index()] = value;
     }
-    true
+    Some(magnitude)
 }
 
 /// The generated Rust and WGSL: produced deterministically (twice from

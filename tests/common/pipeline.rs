@@ -223,10 +223,13 @@ fn fields_agree(
 /// point tape, by tests/conformance.rs's rule: step 1e-6 scaled to the
 /// coordinate, and a partial is judged only where F is smooth at that
 /// scale (the differences with steps h and 2h agree) and rounding is
-/// small; there they must match within 1e-6 relative. Unlike the
-/// conformance suite's fixed fields, random ones cancel: the rounding
-/// term is reckoned from `magnitude`, the largest |value| of any node of
-/// F at `p`, not from |F(p)| (`sin(1e7 + y)` moves in steps of 1e-9).
+/// small. Unlike the conformance suite's fixed fields, random ones
+/// cancel: the rounding term is reckoned from `magnitude`, the largest
+/// |value| of any node of F at `p`, not from |F(p)| (`sin(1e7 + y)`
+/// moves in steps of 1e-9), and they must match within 1e-4 relative,
+/// not 1e-6, since a cancellation's rounding error can be raised to a
+/// power afterwards (`sqrt((3e4 + y) - 3e4)^12`); a wrong derivative
+/// formula is off by far more.
 fn finite_differences(
     point: &mut PointEvaluator,
     p: [f64; 4],
@@ -259,7 +262,7 @@ fn finite_differences(
             && g[i].is_finite()
             && f64::EPSILON * magnitude / h <= 1e-8 * scale
             && (fd - fd2).abs() <= 1e-7 * scale;
-        if smooth && (g[i] - fd).abs() > 1e-6 * g[i].abs().max(1.0) {
+        if smooth && (g[i] - fd).abs() > 1e-4 * g[i].abs().max(1.0) {
             return Err(format!(
                 "d/d{} at {p:?}: {}, finite difference {fd}",
                 ["x", "y", "z", "w"][i],
@@ -363,7 +366,11 @@ fn picture(scene: &Scene, params: &[f64], effort: Effort, text: &str) -> usize {
         "{text}"
     );
     let pixels = (effort.side * effort.side) as usize;
-    assert_eq!((picture.color.len(), picture.depth.len()), (pixels, pixels), "{text}");
+    assert_eq!(
+        (picture.color.len(), picture.depth.len()),
+        (pixels, pixels),
+        "{text}"
+    );
     assert!(
         picture.color.iter().all(|c| c.is_finite()),
         "a pixel's colour is not finite\n{text}"

@@ -6,6 +6,11 @@
 
 use libfuzzer_sys::fuzz_target;
 
+// pipeline.rs drives generated scenes too, and names the generator.
+#[path = "../../tests/common/scene_gen.rs"]
+#[allow(dead_code)]
+mod scene_gen;
+
 #[path = "../../tests/common/pipeline.rs"]
 #[allow(dead_code)]
 mod pipeline;

@@ -23,11 +23,12 @@ use imp4::interval::Interval;
 use pipeline::{drive, Effort};
 use scene_gen::{scene, SplitMix};
 
-/// Scenes per run: about a minute of the test profile on two cores.
-const CASES: u64 = 300;
+/// Scenes per run: about a minute of the test profile on two busy cores
+/// (20000 seeds were soaked with `FUZZ_CASES`).
+const CASES: u64 = 4000;
 
 /// Mutated scenes per run (each is only checked: cheap).
-const WRONG_CASES: u64 = 2000;
+const WRONG_CASES: u64 = 5000;
 
 fn run(seed: u64) -> usize {
     let generated = scene(&mut SplitMix(seed));
@@ -138,6 +139,8 @@ fn the_generator_covers_the_language() {
         "bisection = ",
         "= off",
         "shininess = ",
+        "1e300",
+        "5e-324",
     ] {
         wanted.push(fixed.to_string());
     }

@@ -203,8 +203,11 @@ fn fields_agree(
             }
             // Not at corners: they tie coordinates (a cube's corner has
             // x = y = z = w), and a kink exactly at p fools central
-            // differences.
-            if k >= 2 {
+            // differences. Not where a node is huge: rounding there is
+            // amplified beyond what any step can tell from a kink
+            // (smooth_union(a, 2e12, k) = 2e12 + (a - 2e12) makes a
+            // staircase of steps 2e-4 in a, then raised as an exponent).
+            if k >= 2 && magnitude <= 1e6 {
                 let g: [f64; 4] = std::array::from_fn(|i| g[i + 1]);
                 finite_differences(&mut point, p, magnitude, g, params)?;
             }

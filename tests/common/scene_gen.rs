@@ -65,6 +65,18 @@ pub const UNARY: &[&str] = &[
     "cosh", "tanh", "asinh", "acosh", "atanh",
 ];
 
+/// Numbers at the ends of binary64, for overflow and underflow paths.
+pub const EXTREME: &[&str] = &[
+    "1e300",
+    "1e-300",
+    "1.7976931348623157e308",
+    "5e-324",
+    "2.2250738585072014e-308",
+    "1e15",
+    "9007199254740993.0",
+    "1e-12",
+];
+
 /// The six planes of `rotation`.
 pub const PLANES: &[&str] = &["xy", "xz", "xw", "yz", "yw", "zw"];
 
@@ -279,7 +291,8 @@ impl<'e, E: Entropy> Generator<'e, E> {
     }
 
     fn float_leaf(&mut self, scope: &Scope) -> String {
-        match self.below(7) {
+        match self.below(8) {
+            7 if self.one_in(3) => self.pick(EXTREME).to_string(),
             1 if !scope.floats.is_empty() => self.pick(&scope.floats).clone(),
             2 if !scope.vecs.is_empty() => {
                 let v = self.pick(&scope.vecs).clone();

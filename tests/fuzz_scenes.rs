@@ -253,10 +253,12 @@ fn golden_file() -> String {
             out.push_str("        ),\n");
         }
         out.push_str("    ];\n}\n");
-        registry.push_str(&format!("    ({seed}, seed_{seed}::SURFACES),\n"));
+        registry.push_str(&format!(
+            "    ({seed}, seed_{seed}::PARAMS, seed_{seed}::SURFACES),\n"
+        ));
     }
     out.push_str("\n/// Every seed above with its surfaces.\n");
-    out.push_str("pub const SCENES: &[(u64, &[Registered])] = &[\n");
+    out.push_str("pub const SCENES: &[(u64, &[(&str, f64)], &[Registered])] = &[\n");
     out.push_str(&registry);
     out.push_str("];\n");
     out
@@ -286,9 +288,15 @@ fn the_compiled_generated_rust_agrees_with_the_tapes() {
     assert!(golden::SCENES.len() >= 10, "too few golden scenes");
     let mut rng = SplitMix(7);
     let mut unit = || (scene_gen::Entropy::next_u64(&mut rng) >> 11) as f64 / (1u64 << 53) as f64;
-    for &(seed, surfaces) in golden::SCENES {
+    for &(seed, golden_params, surfaces) in golden::SCENES {
         let scene = golden_scene(seed);
         let params = scene.default_params();
+        let expected: Vec<(&str, f64)> = scene
+            .params
+            .iter()
+            .map(|p| (p.name.as_str(), p.default))
+            .collect();
+        assert_eq!(golden_params, expected.as_slice(), "seed {seed}: PARAMS");
         assert_eq!(scene.surfaces.len(), surfaces.len(), "seed {seed}");
         for (surface, &(name, point, interval, gradient)) in scene.surfaces.iter().zip(surfaces) {
             assert_eq!(surface.name, name, "seed {seed}");

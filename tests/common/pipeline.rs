@@ -7,7 +7,8 @@ use imp4::check::Checked;
 use imp4::diagnostics::{render, to_json};
 
 /// Every span of every problem lies inside its file on character
-/// boundaries, and the report renders as text and as JSON.
+/// boundaries, the report renders as text and as JSON, and no scene
+/// comes with an error.
 pub fn assert_diagnostics_sound(checked: &Checked) {
     for problem in &checked.problems {
         for label in &problem.to_diagnostic().labels {
@@ -25,10 +26,10 @@ pub fn assert_diagnostics_sound(checked: &Checked) {
     }
     render(&checked.sources, &checked.problems);
     to_json(&checked.sources, &checked.problems);
-    assert_eq!(
-        checked.scene.is_some(),
-        !checked.has_errors(),
-        "a scene comes back exactly when there is no error"
+    // A library (only consts, params and fns) checks clean without a scene.
+    assert!(
+        !(checked.has_errors() && checked.scene.is_some()),
+        "a scene came back despite errors"
     );
 }
 

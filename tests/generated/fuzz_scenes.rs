@@ -1365,20 +1365,20 @@ pub mod seed_37 {
 }
 
 /// Every seed above with its surfaces.
-pub const SCENES: &[(u64, &[Registered])] = &[
-    (0, seed_0::SURFACES),
-    (2, seed_2::SURFACES),
-    (3, seed_3::SURFACES),
-    (4, seed_4::SURFACES),
-    (8, seed_8::SURFACES),
-    (9, seed_9::SURFACES),
-    (10, seed_10::SURFACES),
-    (11, seed_11::SURFACES),
-    (12, seed_12::SURFACES),
-    (13, seed_13::SURFACES),
-    (22, seed_22::SURFACES),
-    (24, seed_24::SURFACES),
-    (26, seed_26::SURFACES),
-    (29, seed_29::SURFACES),
-    (37, seed_37::SURFACES),
+pub const SCENES: &[(u64, &[(&str, f64)], &[Registered])] = &[
+    (0, seed_0::PARAMS, seed_0::SURFACES),
+    (2, seed_2::PARAMS, seed_2::SURFACES),
+    (3, seed_3::PARAMS, seed_3::SURFACES),
+    (4, seed_4::PARAMS, seed_4::SURFACES),
+    (8, seed_8::PARAMS, seed_8::SURFACES),
+    (9, seed_9::PARAMS, seed_9::SURFACES),
+    (10, seed_10::PARAMS, seed_10::SURFACES),
+    (11, seed_11::PARAMS, seed_11::SURFACES),
+    (12, seed_12::PARAMS, seed_12::SURFACES),
+    (13, seed_13::PARAMS, seed_13::SURFACES),
+    (22, seed_22::PARAMS, seed_22::SURFACES),
+    (24, seed_24::PARAMS, seed_24::SURFACES),
+    (26, seed_26::PARAMS, seed_26::SURFACES),
+    (29, seed_29::PARAMS, seed_29::SURFACES),
+    (37, seed_37::PARAMS, seed_37::SURFACES),
 ];

@@ -13,7 +13,10 @@ mod scene_gen;
 #[allow(dead_code)]
 mod pipeline;
 
+// The generated code returns a param's interval through a `let` when F
+// is that param alone, which clippy flags in user crates too.
 #[rustfmt::skip]
+#[allow(clippy::let_and_return)]
 #[path = "generated/fuzz_scenes.rs"]
 mod golden;
 
@@ -257,8 +260,12 @@ fn golden_file() -> String {
             "    ({seed}, seed_{seed}::PARAMS, seed_{seed}::SURFACES),\n"
         ));
     }
-    out.push_str("\n/// Every seed above with its surfaces.\n");
-    out.push_str("pub const SCENES: &[(u64, &[(&str, f64)], &[Registered])] = &[\n");
+    out.push_str("\n/// A seed as (seed, params as (name, default), surfaces).\n");
+    out.push_str(
+        "pub type Seed = (u64, &'static [(&'static str, f64)], &'static [Registered]);\n\n",
+    );
+    out.push_str("/// Every seed above with its params and surfaces.\n");
+    out.push_str("pub const SCENES: &[Seed] = &[\n");
     out.push_str(&registry);
     out.push_str("];\n");
     out

@@ -1364,8 +1364,11 @@ pub mod seed_37 {
     ];
 }
 
-/// Every seed above with its surfaces.
-pub const SCENES: &[(u64, &[(&str, f64)], &[Registered])] = &[
+/// A seed as (seed, params as (name, default), surfaces).
+pub type Seed = (u64, &'static [(&'static str, f64)], &'static [Registered]);
+
+/// Every seed above with its params and surfaces.
+pub const SCENES: &[Seed] = &[
     (0, seed_0::PARAMS, seed_0::SURFACES),
     (2, seed_2::PARAMS, seed_2::SURFACES),
     (3, seed_3::PARAMS, seed_3::SURFACES),

@@ -10,8 +10,14 @@ fuzz_target!(|bytes: &[u8]| {
     let (tokens, errors) = imp4::syntax::lexer::lex(0, &text);
     let mut end = 0;
     for (start, _, stop) in &tokens {
-        assert!(end <= *start && start <= stop, "token {start}..{stop} after {end}");
-        assert!(text.get(*start..*stop).is_some(), "token {start}..{stop} off a boundary");
+        assert!(
+            end <= *start && start <= stop,
+            "token {start}..{stop} after {end}"
+        );
+        assert!(
+            text.get(*start..*stop).is_some(),
+            "token {start}..{stop} off a boundary"
+        );
         end = *stop;
     }
     for error in &errors {

@@ -26,9 +26,9 @@ fuzz_target!(|bytes: &[u8]| {
         return;
     };
     // The points and boxes: a hash of the input, so that a crash replays.
-    let seed = rest
-        .iter()
-        .fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3));
+    let seed = rest.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
+    });
     if mode % 2 == 1 {
         let text = scene_gen::wrong_scene(&mut Bytes(rest));
         pipeline::check_wrong(&text);

@@ -26,9 +26,9 @@ use imp4::interval::Interval;
 use pipeline::{drive, Effort};
 use scene_gen::{scene, SplitMix};
 
-/// Scenes per run: about a minute of the test profile on two busy cores
+/// Scenes per run: about 50 s of the test profile on this two-core machine
 /// (20000 seeds were soaked with `FUZZ_CASES`).
-const CASES: u64 = 4000;
+const CASES: u64 = 6000;
 
 /// Mutated scenes per run (each is only checked: cheap).
 const WRONG_CASES: u64 = 5000;

@@ -19,8 +19,7 @@
 //!
 //! What it leaves out on purpose: colour and rotation arguments of user
 //! fns, fns returning colours, imports of files other than the stdlib,
-//! integer exponents beyond +-70 (the extreme ones are a checker issue
-//! of their own), sums long enough to hit the parser's depth limit.
+//! and sums of thousands of terms (tests/long_chains.rs has those).
 
 use std::fmt::Write;
 
@@ -328,12 +327,14 @@ impl<'e, E: Entropy> Generator<'e, E> {
                 format!("({} {op} {})", self.float(d, scope), self.float(d, scope))
             }
             7 => {
-                // An integer power, sometimes beyond the inlined range.
-                let n: i64 = match self.below(4) {
+                // An integer power, sometimes past the simplifier's merging
+                // range or at the language's limit of 2^16.
+                let n: i64 = match self.below(5) {
                     0 => self.range(0, 4) as i64,
                     1 => -(self.range(1, 4) as i64),
                     2 => self.range(5, 12) as i64,
-                    _ => *self.pick(&[63, 64, 65, 70, -63, -64, -65, -70]),
+                    3 => *self.pick(&[63, 64, 65, 70, -63, -64, -65, -70]),
+                    _ => *self.pick(&[4096, 32767, 65535, 65536, -65535, -65536]),
                 };
                 format!("({})^{n}", self.float(d, scope))
             }

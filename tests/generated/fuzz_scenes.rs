@@ -382,22 +382,22 @@ pub mod seed_4 {
     /// Surface `s2`: F(x, y, z, w) at a point; F < 0 inside, F > 0 outside,
     /// F = 0 on the surface.
     pub fn s2_point(x: f64, y: f64, z: f64, _w: f64, _q4: f64) -> f64 {
-        y * 0.48 + x * z.powi(10) + x * (-0.78) + x * z
+        y * 0.48 + x * z.powi(-64) + x * (-0.78) + x * z
     }
 
     /// Surface `s2`: the natural interval extension of F, an enclosure of
     /// F over the box x × y × z × w. If it excludes 0, the box misses the surface.
     pub fn s2_interval(x: Interval, y: Interval, z: Interval, _w: Interval, _q4: f64) -> Interval {
-        y * 0.48 + x * z.powi(10) + x * (-0.78) + x * z
+        y * 0.48 + x * z.powi(-64) + x * (-0.78) + x * z
     }
 
     /// Surface `s2`: F and its gradient (dF/dx, dF/dy, dF/dz, dF/dw) at a point,
     /// computed together so that they share their subexpressions.
     pub fn s2_gradient(x: f64, y: f64, z: f64, _w: f64, _q4: f64) -> (f64, [f64; 4]) {
-        let t1 = z.powi(10);
+        let t1 = z.powi(-64);
         let f = y * 0.48 + x * t1 + x * (-0.78) + x * z;
         let dx = t1 + (z + -0.78);
-        let dz = x + x * 10.0 * z.powi(9);
+        let dz = x + x * (-64.0) * z.powi(-65);
         (f, [dx, 0.48, dz, 0.0])
     }
 
@@ -521,7 +521,7 @@ pub mod seed_9 {
         let t7 = (((t4 + t3 * 0.7291677338745984).powi(2) + t6).sqrt() - 1.086).powi(2);
         let t8 = (t2 * (-0.9135454576426008) + t3 * (-0.40673664307580043)).powi(2);
         let t9 = -4.856890702735652 + z * q4 + y * 0.54;
-        let t10 = z.powi(-1) + t9;
+        let t10 = z.powi(4096) + t9;
         let t11 = imp4::ir::min(1.0, imp4::ir::max(0.0, 0.5 + 0.5 * t10 / 0.455));
         let t12 = (44.487061604357436 + w.powi(2) + y.powi(2)).sqrt();
         let t13 = (q4 * t12).powi(2) + (std::f64::consts::TAU * t12).powi(2) + (t12 * q5).powi(2);
@@ -551,7 +551,7 @@ pub mod seed_9 {
         let t7 = (((t4 + t3 * 0.7291677338745984).powi(2) + t6).sqrt() - 1.086).powi(2);
         let t8 = (t2 * (-0.9135454576426008) + t3 * (-0.40673664307580043)).powi(2);
         let t9 = -4.856890702735652 + z * q4 + y * 0.54;
-        let t10 = z.powi(-1) + t9;
+        let t10 = z.powi(4096) + t9;
         let t11 = Interval::point(1.0).min(Interval::point(0.0).max(0.5 + 0.5 * t10 / 0.455));
         let t12 = (44.487061604357436 + w.powi(2) + y.powi(2)).sqrt();
         let t13 = (q4 * t12).powi(2) + (std::f64::consts::TAU * t12).powi(2) + (t12 * q5).powi(2);
@@ -575,7 +575,7 @@ pub mod seed_9 {
         let t10 = (t6.powi(2) + t8.powi(2)).sqrt();
         let t11 = t10 - 1.086;
         let t12 = -4.856890702735652 + z * q4 + y * 0.54;
-        let t13 = z.powi(-1) + t12;
+        let t13 = z.powi(4096) + t12;
         let t14 = 0.5 + 0.5 * t13 / 0.455;
         let t15 = imp4::ir::max(0.0, t14);
         let t16 = imp4::ir::min(1.0, t15);
@@ -608,7 +608,7 @@ pub mod seed_9 {
         let f = (t11.powi(2) + t3.powi(2) + t9.powi(2) - 0.016384) / 0.256 + 0.05 * t27.sin();
         let dx = t20 * t32 + (-0.798173454615178 * t39 + -0.6024277021748522 * t40);
         let dy = y * t34 + 0.54 * t37 + (t41 + -0.3246463915223922 * t40);
-        let dz = q4 * t37 - t36 * z.powi(-2) + t3 * 7.8125;
+        let dz = q4 * t37 + t36 * 4096.0 * z.powi(4095) + t3 * 7.8125;
         let dw = w * t34 + t42;
         (f, [dx, dy, dz, dw])
     }

@@ -67,9 +67,9 @@ pub const MAX_IMPORT_DEPTH: usize = 32;
 /// ("did you mean ...?") for unknown names and functions: thousands of
 /// misspelt names among thousands of definitions would otherwise take
 /// quadratic time. Past it, errors come without suggestions.
-const SUGGESTION_BUDGET: usize = 1_000_000;
+pub const SUGGESTION_BUDGET: usize = 1_000_000;
 /// The longest name that gets a suggestion.
-const MAX_SUGGESTED_LEN: usize = 64;
+pub const MAX_SUGGESTED_LEN: usize = 64;
 /// The stack the checker runs on: deep enough for the parser's depth limit
 /// times the call-depth limit, whatever thread calls it.
 const CHECKER_STACK_BYTES: usize = 256 << 20;

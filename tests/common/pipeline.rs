@@ -208,11 +208,14 @@ fn fields_agree(
             // amplified beyond what any step can tell from a kink
             // (smooth_union(a, 2e12, k) = 2e12 + (a - 2e12) makes a
             // staircase of steps 2e-4 in a, then raised as an exponent).
+            let degenerate = interval.eval(p.map(Interval::point), params)[0];
             if k >= 2 && magnitude <= 1e6 {
                 let g: [f64; 4] = std::array::from_fn(|i| g[i + 1]);
-                finite_differences(&mut point, p, magnitude, g, params)?;
+                // The enclosure of F at p itself bounds its rounding error,
+                // with every amplification along the way (atanh near 1).
+                let rounding = (f64::EPSILON * magnitude).max(degenerate.width());
+                finite_differences(&mut point, p, rounding, g, params)?;
             }
-            let degenerate = interval.eval(p.map(Interval::point), params)[0];
             if !(degenerate.is_nai() || degenerate.contains(value)) {
                 return Err(format!(
                     "interval tape over [p, p] gives {degenerate:?}, which misses F{p:?} = {value}"
@@ -228,16 +231,20 @@ fn fields_agree(
 /// coordinate, and a partial is judged only where F is smooth at that
 /// scale (the differences with steps h and 2h agree) and rounding is
 /// small. Unlike the conformance suite's fixed fields, random ones
-/// cancel: the rounding term is reckoned from `magnitude`, the largest
-/// |value| of any node of F at `p`, not from |F(p)| (`sin(1e7 + y)`
-/// moves in steps of 1e-9), and they must match within 1e-4 relative,
-/// not 1e-6, since a cancellation's rounding error can be raised to a
-/// power afterwards (`sqrt((3e4 + y) - 3e4)^12`); a wrong derivative
-/// formula is off by far more.
+/// cancel and amplify: `rounding` bounds F's rounding error at `p`, the
+/// larger of an ulp of the largest |value| of any node of F (`sin(1e7 +
+/// y)` moves in steps of 1e-9) and the width of F's interval enclosure
+/// at `p`, which carries every amplification along the way
+/// (`atanh(tanh(u))` near u = -9: tanh's value is quantized in ulps of
+/// 1 - t ~ 3e-8, and atanh scales that by 1 / (1 - t^2), so differences
+/// are far off while the symbolic gradient is exact). They must match
+/// within 1e-4 relative, not 1e-6, since a cancellation's rounding error
+/// can be raised to a power afterwards (`sqrt((3e4 + y) - 3e4)^12`); a
+/// wrong derivative formula is off by far more.
 fn finite_differences(
     point: &mut PointEvaluator,
     p: [f64; 4],
-    magnitude: f64,
+    rounding: f64,
     g: [f64; 4],
     params: &[f64],
 ) -> Result<(), String> {
@@ -264,7 +271,7 @@ fn finite_differences(
             && fd2.is_finite()
             && (forward - backward).abs() <= 1e-4 * scale
             && g[i].is_finite()
-            && f64::EPSILON * magnitude / h <= 1e-8 * scale
+            && rounding / h <= 1e-8 * scale
             && (fd - fd2).abs() <= 1e-7 * scale;
         if smooth && (g[i] - fd).abs() > 1e-4 * g[i].abs().max(1.0) {
             return Err(format!(

@@ -3,14 +3,23 @@
 
 mod common;
 
+// The fuzzers' rules for sound diagnostics, which pipeline.rs shares with them.
+#[path = "common/pipeline.rs"]
+#[allow(dead_code)]
+mod pipeline;
+#[path = "common/scene_gen.rs"]
+#[allow(dead_code)]
+mod scene_gen;
+
 use std::time::{Duration, Instant};
 
 use imp4::check::{check_source, Checked};
-use imp4::diagnostics::{render, Problem};
+use imp4::diagnostics::Problem;
 use imp4::syntax::SyntaxError;
 use proptest::prelude::*;
 
 use common::rendered;
+use pipeline::assert_diagnostics_sound;
 
 /// A scene whose only surface's field is `field`.
 fn scene_with_field(field: &str) -> String {
@@ -21,26 +30,6 @@ fn scene_with_field(field: &str) -> String {
     )
 }
 
-/// Every span of every problem lies inside its file, on character
-/// boundaries, and the whole report renders.
-fn assert_spans_inside(checked: &Checked) {
-    for problem in &checked.problems {
-        for label in &problem.to_diagnostic().labels {
-            let text = checked
-                .sources
-                .text(label.file_id)
-                .unwrap_or_else(|| panic!("{problem:?} points to no file"));
-            let range = label.range.clone();
-            assert!(
-                range.start <= range.end && text.get(range.clone()).is_some(),
-                "{problem:?}: {range:?} is not inside a file of {} bytes",
-                text.len()
-            );
-        }
-    }
-    render(&checked.sources, &checked.problems);
-}
-
 fn is_too_deep(problem: &Problem) -> bool {
     matches!(problem, Problem::Syntax(SyntaxError::TooDeep { .. }))
 }
@@ -49,7 +38,7 @@ fn is_too_deep(problem: &Problem) -> bool {
 fn check_with_errors(text: &str) -> Checked {
     let checked = check_source("hostile.imp4", text);
     assert!(checked.has_errors(), "no error reported");
-    assert_spans_inside(&checked);
+    assert_diagnostics_sound(&checked);
     checked
 }
 
@@ -183,7 +172,7 @@ fn a_megabyte_of_random_bytes_is_invalid_utf8() {
     let bytes: Vec<u8> = (0..MEGABYTE).map(|_| random.next() as u8).collect();
     let checked = check_bytes(&bytes);
     assert!(checked.has_errors());
-    assert_spans_inside(&checked);
+    assert_diagnostics_sound(&checked);
     assert!(checked
         .problems
         .iter()
@@ -277,7 +266,7 @@ fn empty_and_comment_only_files_report_the_missing_scene() {
 #[test]
 fn invalid_utf8_is_reported_where_it_starts() {
     let checked = check_bytes(b"const caf\xe9 = 1;\n");
-    assert_spans_inside(&checked);
+    assert_diagnostics_sound(&checked);
     match checked.problems.as_slice() {
         [Problem::Syntax(SyntaxError::InvalidUtf8 { span })] => assert_eq!(span.start, 9),
         other => panic!("expected one invalid UTF-8 error, found {other:?}"),
@@ -288,7 +277,7 @@ proptest! {
     #[test]
     fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..300)) {
         let checked = check_source("random.imp4", &String::from_utf8_lossy(&bytes));
-        assert_spans_inside(&checked);
+        assert_diagnostics_sound(&checked);
     }
 
     #[test]
@@ -296,6 +285,6 @@ proptest! {
         tokens in proptest::collection::vec(proptest::sample::select(VOCABULARY), 0..200)
     ) {
         let checked = check_source("tokens.imp4", &tokens.join(" "));
-        assert_spans_inside(&checked);
+        assert_diagnostics_sound(&checked);
     }
 }

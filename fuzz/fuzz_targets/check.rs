@@ -17,9 +17,8 @@ mod pipeline;
 
 fuzz_target!(|bytes: &[u8]| {
     let text = String::from_utf8_lossy(bytes);
-    // Relative imports would read whatever lies around the current folder
-    // (FIFOs and devices included, which hang: a known issue of the
-    // checker's owner); `./` imports of missing files are still fuzzed.
+    // Relative imports would read whatever lies around the current folder;
+    // `./` imports of missing files are still fuzzed.
     if text.contains("..") {
         return;
     }

@@ -24,6 +24,9 @@ pub struct Sources {
     /// Per file, how many chars precede every [`CHAR_CHECKPOINT`]-th byte,
     /// so that a column is found in bounded time on a line of any length.
     char_counts: Vec<Vec<usize>>,
+    /// The length of all the files together, kept as they are added: the
+    /// loader asks for it before every import.
+    bytes: usize,
 }
 
 /// The spacing, in bytes, of [`Sources`]'s char counts.
@@ -40,15 +43,13 @@ impl Sources {
             counts.push(counts.last().unwrap() + chars_in(chunk));
         }
         self.char_counts.push(counts);
+        self.bytes += text.len();
         self.files.add(name, text)
     }
 
     /// The length of all the loaded files together.
     pub fn bytes(&self) -> usize {
-        (0..self.char_counts.len())
-            .filter_map(|file| self.text(file))
-            .map(str::len)
-            .sum()
+        self.bytes
     }
 
     pub fn name(&self, file: FileId) -> &str {
@@ -170,6 +171,16 @@ impl std::fmt::Display for Unreadable {
 const EXPANSION_NOTE: &str = "every call is inlined, and only calls with identical arguments \
      share their expansion: a function that calls the next several times with different \
      arguments multiplies the size at each level";
+
+/// "this call expands too much when inlined", at the outermost call being
+/// inlined, naming the chain and saying which budget ran out.
+fn expanding(span: Span, chain: &[String], stopped: String) -> Diagnostic<FileId> {
+    hinted(
+        error("this call expands too much when inlined", span),
+        Some(format!("inlining {}", call_chain(chain))),
+    )
+    .with_notes(vec![format!("{stopped}; {EXPANSION_NOTE}")])
+}
 
 /// `a → b → c`, with the middle of a long chain left out so it stays one
 /// readable line: `a40 → a39 → a38 → … 33 more … → a4 → a3`.
@@ -551,29 +562,27 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
                 format!("this field has more than {limit} distinct nodes"),
                 *span,
             );
-            match chain.is_empty() {
-                true => hinted(d, Some("simplify the expression".into())),
-                false => hinted(d, Some(format!("while inlining {}", call_chain(chain))))
-                    .with_notes(vec![EXPANSION_NOTE.into()]),
+            if chain.is_empty() {
+                hinted(d, Some("simplify the expression".into()))
+            } else {
+                hinted(d, Some(format!("while inlining {}", call_chain(chain))))
+                    .with_notes(vec![EXPANSION_NOTE.into()])
             }
         }
-        E::ExpansionTooLarge { span, limit, chain } => {
-            let d = match chain.is_empty() {
-                true => hinted(
-                    error("this scene is too large to check", *span),
-                    Some(format!("checking it takes more than {limit} steps")),
-                ),
-                false => hinted(
-                    error("this call expands too much when inlined", *span),
-                    Some(format!("inlining {}", call_chain(chain))),
-                )
-                .with_notes(vec![format!(
-                    "the check stopped after {limit} steps (expressions evaluated, calls \
-                     made, nodes built); {EXPANSION_NOTE}"
-                )]),
-            };
-            d
-        }
+        E::ExpansionTooLarge { span, limit, chain } if chain.is_empty() => hinted(
+            error("this scene is too large to check", *span),
+            Some(format!("checking it takes more than {limit} steps")),
+        ),
+        E::ExpansionTooLarge { span, limit, chain } => expanding(
+            *span,
+            chain,
+            format!("the check stopped after {limit} steps (expressions evaluated, calls made, nodes built)"),
+        ),
+        E::TooManyCalls { span, limit, chain } => expanding(
+            *span,
+            chain,
+            format!("the check stopped after inlining {limit} calls with distinct arguments"),
+        ),
         E::CallsTooDeep { span, limit, chain } => hinted(
             error(
                 format!("function calls nested more than {limit} deep"),

@@ -158,6 +158,35 @@ fn generated_hostile_scenes_end_as_expected() {
         diagnostics.len()
     );
 
+    // A chain of calls with rotation arguments, which build no IR nodes,
+    // in a file padded to buy a larger step budget: comments buy none, and
+    // tokens buy steps but not memory, since inlined calls are capped.
+    let chain = std::fs::read_to_string(root().join("tests/hostile/rotation_call_chain_40.imp4"))
+        .expect("the rotation chain");
+    let comments = format!("// {}\n", "x".repeat(1000)).repeat(4000);
+    let diagnostics = ends_as_expected(
+        &scene(
+            "rotation_chain_padded_with_comments",
+            format!("{chain}{comments}"),
+        ),
+        Expect::Error,
+    );
+    assert!(diagnostics.unwrap().contains("stopped after 1000000 steps"));
+    let list = format!("[{}]", ["1"; 5000].join(", "));
+    let consts: String = (0..300)
+        .map(|k| format!("const pad{k} = {list};\n"))
+        .collect();
+    let diagnostics = ends_as_expected(
+        &scene(
+            "rotation_chain_padded_with_consts",
+            format!("{chain}{consts}"),
+        ),
+        Expect::Error,
+    );
+    assert!(diagnostics
+        .unwrap()
+        .contains("stopped after inlining 250000 calls with distinct arguments"));
+
     // A name of a million characters, misspelt: no quadratic edit distance.
     let long = "n".repeat(1 << 20);
     let body = format!(

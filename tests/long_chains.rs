@@ -102,6 +102,28 @@ fn the_hypersphere_in_100000_terms_draws_the_hypersphere() {
 
 /// The monomials x^i y^j z^k w^l of degree at most 7, lowest degree first:
 /// more than 300 of them.
+/// A long function called once: its own check and its call fit the
+/// budget that grows with the scene's tokens (the field's value is
+/// sum k*x, k < 100,000, so F(x) = 4999950000 x - 1).
+#[test]
+fn a_100000_term_function_called_once_checks() {
+    let terms: Vec<String> = (0..100_000).map(|k| format!("{k} * x")).collect();
+    let text = format!(
+        "fn big(x: float) -> float {{ {} }}\n{}",
+        terms.join(" + "),
+        scene_text("big(x) - 1", 16)
+    );
+    let scene = check_clean(&text);
+    let field = &scene.surfaces[0].field;
+    let value = field
+        .context
+        .eval_point(field.root, [1e-9, 0.0, 0.0, 0.0], &[]);
+    assert!(
+        (value - (4_999_950_000.0 * 1e-9 - 1.0)).abs() < 1e-9,
+        "{value}"
+    );
+}
+
 fn monomials() -> Vec<[i32; 4]> {
     let mut all = Vec::new();
     for degree in 0..=7 {

@@ -10,7 +10,7 @@ use crate::syntax::ast::{Expr, ExprKind, FnDef, Ident, Member};
 use super::error::{Allowed, Arity, CheckError};
 use super::eval::{builtin_function_names, Frame, Mode, PLANES, PLANE_NAMES};
 use super::value::{Type, Value};
-use super::{suggest, Checker, Entered, FnState, GlobalKind, MAX_CALL_DEPTH};
+use super::{suggest, Checker, Entered, FnState, GlobalKind, MAX_CALL_DEPTH, MAX_INLINED_CALLS};
 
 /// The first placeholder param id of generic checks; such params never reach the IR.
 const PLACEHOLDER_BASE: u32 = u32::MAX / 2;
@@ -389,6 +389,16 @@ impl<'a> Checker<'a> {
                 });
             }
             return Value::Poison;
+        }
+        self.inlined += 1;
+        if self.inlined > MAX_INLINED_CALLS {
+            self.exhausted = true;
+            let (span, chain) = self.expansion_site(span);
+            return self.error(CheckError::TooManyCalls {
+                span,
+                limit: MAX_INLINED_CALLS,
+                chain,
+            });
         }
         let saved = frame.take_locals();
         for ((param, _), value) in def.params.iter().zip(values) {

@@ -173,6 +173,13 @@ pub enum CheckError {
         limit: usize,
         chain: Vec<String>,
     },
+    /// The check inlined more distinct calls than the limit; `span` and
+    /// `chain` as for [`CheckError::ExpansionTooLarge`].
+    TooManyCalls {
+        span: Span,
+        limit: usize,
+        chain: Vec<String>,
+    },
     /// Calls nested deeper than the inlining limit; `span` is the call
     /// past the limit, `chain` the functions called, outermost first.
     CallsTooDeep {
@@ -291,6 +298,7 @@ impl CheckError {
             | CheckError::NotImportable { span, .. }
             | CheckError::TooLarge { span, .. }
             | CheckError::ExpansionTooLarge { span, .. }
+            | CheckError::TooManyCalls { span, .. }
             | CheckError::CallsTooDeep { span, .. }
             | CheckError::ExponentTooLarge { span, .. }
             | CheckError::NoLights { span, .. }

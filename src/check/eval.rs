@@ -7,8 +7,9 @@
 //! the same constant colours, rotations, boxes, materials) is evaluated
 //! once, so inlining costs what the DAG costs, not what the tree would.
 //! What no memo can share (calls with ever new arguments) is bounded by
-//! one step budget for the whole check, [`super::MAX_EXPANSION_STEPS`]:
-//! every expression evaluated, call made and node built is a step.
+//! one step budget for the whole check ([`super::MAX_EXPANSION_STEPS`], or
+//! more for long scenes: every expression evaluated, call made and node
+//! built is a step) and by [`super::MAX_INLINED_CALLS`].
 //!
 //! Every function is also checked once on its own ("generic" mode, with
 //! placeholder arguments), so errors in a function nobody calls are still
@@ -376,7 +377,7 @@ impl<'a> Checker<'a> {
     /// Where to report a budget that ran out at `span`: the outermost call
     /// being inlined (or `span` itself when there is none), and the names
     /// of the functions and consts being evaluated, outermost first.
-    fn expansion_site(&self, span: Span) -> (Span, Vec<String>) {
+    pub(super) fn expansion_site(&self, span: Span) -> (Span, Vec<String>) {
         let site = self
             .in_progress
             .iter()

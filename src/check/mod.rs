@@ -10,7 +10,8 @@
 //! the root file's scene items are evaluated into the IR (`scene`).
 //! Untrusted input is bounded: expressions by the parser's depth limit,
 //! calls by [`MAX_CALL_DEPTH`], fields by [`MAX_FIELD_NODES`], the whole
-//! inlining work of a check by [`MAX_EXPANSION_STEPS`], imports by
+//! inlining work of a check by [`MAX_EXPANSION_STEPS`] and
+//! [`MAX_INLINED_CALLS`], imports by
 //! [`MAX_IMPORT_DEPTH`], every file read by [`MAX_FILE_BYTES`] and all of
 //! them together by [`MAX_SOURCE_BYTES`].
 
@@ -43,24 +44,34 @@ use constant::Constant;
 /// The deepest chain of nested function calls that is inlined.
 pub const MAX_CALL_DEPTH: usize = 64;
 /// The most IR nodes one field (or one function's own check) may have.
-/// Nodes are also steps, so this is half of [`MAX_EXPANSION_STEPS`]: one
-/// field may not take the whole budget, and a field that is large without
+/// Nodes are also steps, so this is half of the least step budget,
+/// [`MAX_EXPANSION_STEPS`]: one field may not take the whole budget, and a field that is large without
 /// calls that multiply is reported as large, not as expanding.
 pub const MAX_FIELD_NODES: usize = 500_000;
 /// The least work one check may spend evaluating: every expression
 /// evaluated, every function call (memoized or not) and every IR node
 /// built counts one step, summed over all fields, consts, settings and
-/// functions' own checks. A check may take [`STEPS_PER_SOURCE_BYTE`] steps
-/// per byte of its sources when that is more, so that a long scene (a
+/// functions' own checks. A check may take [`STEPS_PER_TOKEN`] steps per
+/// token of its sources when that is more, so that a long scene (a
 /// polynomial of 100,000 terms) checks, while the budget still bounds the
-/// work to a constant times the input. It bounds time and memory for any
+/// work to a constant times the input (tokens, not bytes: comments cannot
+/// buy work). It bounds time and memory for any
 /// call pattern: a chain of functions that call the next twice with
 /// different arguments doubles at each level, and stops here with an
 /// error that names the chain.
 pub const MAX_EXPANSION_STEPS: usize = 1_000_000;
-/// The steps a check may take per byte of its sources, past [`MAX_EXPANSION_STEPS`]:
-/// checking a function and inlining it once takes about three per byte.
-pub const STEPS_PER_SOURCE_BYTE: usize = 4;
+/// The steps a check may take per token of its sources, past
+/// [`MAX_EXPANSION_STEPS`]: evaluating a token costs at most about two
+/// (the expression and the node it builds), and a function is evaluated
+/// by its own check and then at each call with new arguments, so a
+/// function as long as the whole scene fits once besides its own check.
+pub const STEPS_PER_TOKEN: usize = 4;
+/// The most calls one check inlines (calls whose arguments no earlier call
+/// had: the others are memoized). Each keeps a memo entry of up to a few
+/// hundred bytes, so this bounds the check's memory whatever the step
+/// budget, which grows with the sources: rotation arguments make new
+/// constants without building nodes, so only this stops a chain of them.
+pub const MAX_INLINED_CALLS: usize = 250_000;
 /// The longest chain of imports.
 pub const MAX_IMPORT_DEPTH: usize = 32;
 /// The most candidate names one check compares in search of suggestions
@@ -118,7 +129,7 @@ fn check_on_this_thread(name: &str, path: Option<&Path>, bytes: &[u8]) -> Checke
     let mut sources = Sources::new();
     let loaded = load::load(&mut sources, name, path, bytes);
     let mut problems = loaded.problems;
-    let mut checker = Checker::new(&loaded.modules, sources.bytes());
+    let mut checker = Checker::new(&loaded.modules);
     let scene = checker.scene(&loaded.modules);
     problems.extend(checker.errors.into_iter().map(Problem::Check));
     problems.sort_by_key(|p| (p.span().file, p.span().start));
@@ -176,10 +187,12 @@ pub struct Checker<'a> {
     in_progress: Vec<Entered<'a>>,
     /// Steps taken so far, against `step_budget`.
     steps: usize,
-    /// [`MAX_EXPANSION_STEPS`] or [`STEPS_PER_SOURCE_BYTE`] per byte of the sources.
+    /// [`MAX_EXPANSION_STEPS`] or [`STEPS_PER_TOKEN`] per token of the sources.
     step_budget: usize,
-    /// Set once the step budget ran out (and was reported): from then on
-    /// every evaluation yields `Poison` at once.
+    /// Calls inlined so far, against [`MAX_INLINED_CALLS`].
+    inlined: usize,
+    /// Set once the step budget or [`MAX_INLINED_CALLS`] ran out (and was
+    /// reported): from then on every evaluation yields `Poison` at once.
     exhausted: bool,
     /// Set once calls nested deeper than [`MAX_CALL_DEPTH`] (and that was reported).
     too_deep: bool,
@@ -192,14 +205,16 @@ pub struct Checker<'a> {
 }
 
 impl<'a> Checker<'a> {
-    fn new(modules: &'a [LoadedModule], source_bytes: usize) -> Self {
+    fn new(modules: &'a [LoadedModule]) -> Self {
+        let tokens: usize = modules.iter().map(|m| m.module.tokens).sum();
         let mut checker = Checker {
             globals: HashMap::new(),
             consts: HashMap::new(),
             fn_states: HashMap::new(),
             in_progress: Vec::new(),
             steps: 0,
-            step_budget: MAX_EXPANSION_STEPS.max(STEPS_PER_SOURCE_BYTE * source_bytes),
+            step_budget: MAX_EXPANSION_STEPS.max(STEPS_PER_TOKEN * tokens),
+            inlined: 0,
             exhausted: false,
             too_deep: false,
             params: Vec::new(),
@@ -373,12 +388,10 @@ impl<'a> Checker<'a> {
     }
 
     /// [`suggest`] among the names of the scene, which may be many, while
-    /// the check's [`SUGGESTION_BUDGET`] lasts. Whether the budget covers a
-    /// list is decided before comparing any, so the answer never depends on
-    /// the candidates' order.
-    /// `count` bounds how many `candidates` there are: it is charged to
-    /// the budget before the candidates are listed, since listing them
-    /// all for every error is itself quadratic.
+    /// the check's [`SUGGESTION_BUDGET`] lasts. `count` bounds how many
+    /// `candidates` there are, and is charged before any is listed (listing
+    /// them all for every error would itself be quadratic), so whether the
+    /// budget covers them never depends on their order.
     fn suggest_among<'c>(
         &self,
         name: &str,

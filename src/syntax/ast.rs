@@ -25,6 +25,9 @@ pub type Ident = Spanned<String>;
 #[derive(Clone, Debug, Default)]
 pub struct Module {
     pub items: Vec<Spanned<Item>>,
+    /// How many tokens the file has: the measure of its size that comments
+    /// and whitespace do not inflate (the checker's work budget grows with it).
+    pub tokens: usize,
 }
 
 #[derive(Clone, Debug)]

@@ -65,6 +65,7 @@ impl From<TooDeep> for SyntaxError {
 /// error list is empty.
 pub fn parse(file: FileId, source: &str) -> (Module, Vec<SyntaxError>) {
     let (tokens, mut errors) = lexer::lex(file, source);
+    let token_count = tokens.len();
     let mut recovered = Vec::new();
     let result = grammar::imp4::ModuleParser::new().parse(file, &mut recovered, tokens);
     errors.extend(
@@ -79,6 +80,7 @@ pub fn parse(file: FileId, source: &str) -> (Module, Vec<SyntaxError>) {
             lost(Span::new(file, 0, source.len()))
         }
     };
+    module.tokens = token_count;
     errors.sort_by_key(|e| e.span());
     if errors.len() > MAX_ERRORS_PER_FILE {
         let span = errors[MAX_ERRORS_PER_FILE].span();
@@ -96,6 +98,7 @@ pub fn parse(file: FileId, source: &str) -> (Module, Vec<SyntaxError>) {
 fn lost(span: Span) -> Module {
     Module {
         items: vec![Spanned::new(Item::Error, span)],
+        tokens: 0,
     }
 }
 

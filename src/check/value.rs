@@ -80,9 +80,7 @@ impl Value {
             Value::Poison => return None,
         })
     }
-}
 
-impl Value {
     /// Appends words that identify this value exactly, for the inlining
     /// memo: a number is its hash-consed node (equal ids, equal values),
     /// any other value its type and the bit patterns of its data, so two

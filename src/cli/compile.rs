@@ -10,7 +10,7 @@ use crate::deriv::gradient;
 use crate::ir::{infix, print_scene, Axis, Scene};
 
 use super::render::{render_command, RenderArgs};
-use super::{internal_error, load_scene, EXIT_INTERNAL};
+use super::{invalid_shader, load_scene, EXIT_INTERNAL};
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Emit {
@@ -59,11 +59,7 @@ pub fn compile_command(args: &CompileArgs) -> u8 {
                      more than the GPU backend compiles ({MAX_SHADER_NODES})"
                 );
             } else if let Err(invalid) = validate(&shader) {
-                eprintln!(
-                    "{}\n{}",
-                    internal_error("the generated WGSL does not validate"),
-                    invalid.diagnostic
-                );
+                eprintln!("{}", invalid_shader(&invalid));
                 return EXIT_INTERNAL;
             }
             print!("{shader}");

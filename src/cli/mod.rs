@@ -25,6 +25,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::check::check_file;
+use crate::codegen::wgsl::InvalidShader;
 use crate::diagnostics::render;
 use crate::ir::Scene;
 
@@ -39,6 +40,16 @@ pub const EXIT_INTERNAL: u8 = 3;
 /// [`EXIT_INTERNAL`]) is reported with.
 pub fn internal_error(message: &str) -> String {
     format!("internal error: {message} (this is a bug in imp4; please report it)")
+}
+
+/// The report of a generated shader that naga rejects: the internal-error
+/// line, then naga's diagnostic.
+fn invalid_shader(invalid: &InvalidShader) -> String {
+    format!(
+        "{}\n{}",
+        internal_error("the generated WGSL does not validate"),
+        invalid.diagnostic
+    )
 }
 
 /// Checks the scene at `path`, printing its diagnostics on stderr; the

@@ -30,7 +30,7 @@ use crate::render::image::{check_writable, write_atomic, write_pfm, write_png};
 use crate::render::{Overrides, Picture, Renderer};
 
 use super::params::param_values;
-use super::{internal_error, EXIT_INTERNAL, EXIT_USAGE};
+use super::{invalid_shader, EXIT_INTERNAL, EXIT_USAGE};
 
 /// The largest width or height, as in the language's `render` block.
 pub const MAX_SIZE: u32 = MAX_IMAGE_SIDE;
@@ -119,11 +119,7 @@ fn gpu_failure(error: GpuError, backend: Backend) -> GpuFailure {
     if let GpuError::InvalidShader(invalid) = &error {
         return GpuFailure::Stop(Failure {
             code: EXIT_INTERNAL,
-            message: format!(
-                "{}\n{}",
-                internal_error("the generated WGSL does not validate"),
-                invalid.diagnostic
-            ),
+            message: invalid_shader(invalid),
         });
     }
     match (backend, &error) {

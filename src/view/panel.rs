@@ -1,0 +1,235 @@
+//! What the window draws each frame: the side panel, the picture with its
+//! gizmo, and the diagnostics over it; and the user's inputs on them, as
+//! [`Action`]s.
+//!
+//! In: the [`Session`] (read only) and egui's input. Out: the frame's
+//! actions and the picture area's size in pixels. Nothing here changes
+//! the session: [`super::window`] applies the actions.
+
+use egui::{
+    Align2, Color32, CornerRadius, Event, FontId, PointerButton, Pos2, Rect, Sense, TextureHandle,
+    Ui, Vec2,
+};
+
+use super::controls::{drag_kind, key_action, wheel_notches, Action};
+use super::gizmo;
+use super::session::Session;
+use super::state::Input;
+use super::turn::Plane;
+use crate::check::{MAX_SAMPLES, MAX_TREE_DEPTH};
+
+/// The side panel's width, in points.
+pub const PANEL_WIDTH: f32 = 300.0;
+
+/// Draws one frame; returns the actions and the picture area's size in
+/// physical pixels.
+pub fn draw(ui: &mut Ui, session: &Session, texture: Option<&TextureHandle>) -> (Vec<Action>, [u32; 2]) {
+    let mut actions = Vec::new();
+    egui::Panel::right("controls")
+        .resizable(false)
+        .default_size(PANEL_WIDTH)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| side_panel(ui, session, &mut actions));
+        });
+    let area = egui::CentralPanel::no_frame()
+        .show(ui, |ui| picture(ui, session, texture, &mut actions))
+        .inner;
+    if !ui.ctx().egui_wants_keyboard_input() {
+        ui.input(|input| {
+            for event in &input.events {
+                if let Event::Key {
+                    key,
+                    pressed: true,
+                    modifiers,
+                    ..
+                } = event
+                {
+                    actions.extend(key_action(*key, *modifiers));
+                }
+            }
+        });
+    }
+    (actions, area)
+}
+
+fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
+    let state = &session.state;
+    let name = session
+        .path()
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    ui.heading(name);
+    ui.add_space(4.0);
+
+    if !state.params.is_empty() {
+        ui.strong("Params");
+        for (index, slider) in state.params.iter().enumerate() {
+            let mut value = slider.value;
+            let response = ui.add(
+                egui::Slider::new(&mut value, slider.range.0..=slider.range.1).text(&slider.name),
+            );
+            if response.changed() {
+                actions.push(Action::Input(Input::SetParam { index, value }));
+            }
+        }
+        ui.separator();
+    }
+
+    ui.strong("Turn from the scene's camera");
+    let angles = state.angles();
+    egui::Grid::new("angles").num_columns(3).show(ui, |ui| {
+        for (plane, angle) in Plane::ALL.into_iter().zip(angles) {
+            ui.label(plane.label());
+            let mut degrees = angle.to_degrees();
+            let response = ui.add(
+                egui::DragValue::new(&mut degrees)
+                    .range(-180.0..=180.0)
+                    .speed(0.5)
+                    .fixed_decimals(1)
+                    .suffix("°"),
+            );
+            if response.changed() {
+                actions.push(Action::Input(Input::SetAngle {
+                    plane,
+                    angle: degrees.to_radians(),
+                }));
+            }
+            ui.horizontal(|ui| {
+                for (label, sign) in [("−90°", -1.0), ("+90°", 1.0)] {
+                    if ui.small_button(label).clicked() {
+                        actions.push(Action::Input(Input::TurnBy {
+                            plane,
+                            angle: sign * std::f64::consts::FRAC_PI_2,
+                        }));
+                    }
+                }
+            });
+            ui.end_row();
+        }
+    });
+    ui.horizontal(|ui| {
+        if ui.button("Snap to axes").clicked() {
+            actions.push(Action::Input(Input::SnapAngles));
+        }
+        if ui.button("Reset (R)").clicked() {
+            actions.push(Action::Input(Input::Reset));
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.label(format!("Hyperplane offset {:+.3}", state.hyperplane_offset()));
+        if ui.small_button("PgDn").clicked() {
+            actions.push(Action::Input(Input::Hyperplane { steps: -1.0 }));
+        }
+        if ui.small_button("PgUp").clicked() {
+            actions.push(Action::Input(Input::Hyperplane { steps: 1.0 }));
+        }
+    });
+    ui.separator();
+
+    ui.strong("Render");
+    let mut samples = state.samples;
+    if ui
+        .add(egui::Slider::new(&mut samples, 1..=MAX_SAMPLES.min(1024)).text("samples"))
+        .changed()
+    {
+        actions.push(Action::Input(Input::SetSamples(samples)));
+    }
+    let mut depth = state.tree_depth;
+    if ui
+        .add(egui::Slider::new(&mut depth, 0..=MAX_TREE_DEPTH).text("tree depth"))
+        .changed()
+    {
+        actions.push(Action::Input(Input::SetTreeDepth(depth)));
+    }
+    let status = &session.status;
+    ui.label(format!("Backend: {}", status.backend));
+    let millis = |d: Option<std::time::Duration>| {
+        d.map_or_else(|| "…".to_string(), |d| format!("{:.1} ms", d.as_secs_f64() * 1e3))
+    };
+    ui.label(format!("Frame: {}", millis(status.frame_time)));
+    ui.label(format!("16-tree build: {}", millis(status.tree_time)));
+    ui.separator();
+    if ui.button("Save view (F12)").clicked() {
+        actions.push(Action::Save);
+    }
+    for message in status.messages.iter().rev().take(4) {
+        ui.small(message);
+    }
+}
+
+/// The picture area: the picture, the gizmo, the overlays, and the mouse
+/// on them. Returns the area's size in physical pixels.
+fn picture(
+    ui: &mut Ui,
+    session: &Session,
+    texture: Option<&TextureHandle>,
+    actions: &mut Vec<Action>,
+) -> [u32; 2] {
+    let rect = ui.max_rect();
+    let response = ui.allocate_rect(rect, Sense::click_and_drag());
+    let painter = ui.painter_at(rect);
+    let background = session.scene().render.background.as_vec3();
+    let [r, g, b] = crate::render::image::srgb8_pixel(background);
+    painter.rect_filled(rect, CornerRadius::ZERO, Color32::from_rgb(r, g, b));
+    if let Some(texture) = texture {
+        let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
+        painter.image(texture.id(), rect, uv, Color32::WHITE);
+    }
+    gizmo::paint(
+        &painter,
+        rect.left_bottom() + Vec2::new(56.0, -56.0),
+        40.0,
+        &session.state.frame(),
+    );
+    let overlay = session
+        .diagnostics
+        .as_deref()
+        .or(session.status.failure.as_deref());
+    if let Some(text) = overlay {
+        let galley = painter.layout(
+            text.to_string(),
+            FontId::monospace(13.0),
+            Color32::from_rgb(255, 220, 200),
+            rect.width() - 24.0,
+        );
+        let frame = Rect::from_min_size(rect.min + Vec2::splat(8.0), galley.size() + Vec2::splat(8.0));
+        painter.rect_filled(frame, CornerRadius::same(4), Color32::from_black_alpha(200));
+        painter.galley(frame.min + Vec2::splat(4.0), galley, Color32::WHITE);
+    } else if texture.is_none() {
+        painter.text(
+            rect.center(),
+            Align2::CENTER_CENTER,
+            "rendering…",
+            FontId::proportional(16.0),
+            Color32::GRAY,
+        );
+    }
+
+    let input = ui.input(|i| (i.modifiers.shift, i.pointer.primary_down()));
+    let kind = drag_kind(
+        response.dragged_by(PointerButton::Primary),
+        response.dragged_by(PointerButton::Secondary),
+        input.0,
+    );
+    let delta = response.drag_delta();
+    if let Some(kind) = kind.filter(|_| delta != Vec2::ZERO) {
+        actions.push(Action::Input(Input::Drag {
+            kind,
+            dx: f64::from(delta.x),
+            dy: f64::from(delta.y),
+        }));
+    }
+    if response.hovered() {
+        ui.input(|i| {
+            for event in &i.events {
+                if let Event::MouseWheel { unit, delta, .. } = event {
+                    actions.push(Action::Input(Input::Wheel {
+                        notches: wheel_notches(*unit, delta.y),
+                    }));
+                }
+            }
+        });
+    }
+    let pixels = rect.size() * ui.ctx().pixels_per_point();
+    [pixels.x.round() as u32, pixels.y.round() as u32]
+}

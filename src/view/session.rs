@@ -1,0 +1,380 @@
+//! One viewer session: the last good scene, the [`ViewState`], and what
+//! has been asked of and received from the render thread.
+//!
+//! In: the scene file, the user's inputs (already [`Action`]s), the picture
+//! area's size, and the render thread's replies. Out: render and save
+//! requests, the picture to show, and the text of the panel and overlays.
+//!
+//! What holds:
+//! - The picture always answers the newest request: while the user drags,
+//!   a reduced-resolution preview sized to take about [`PREVIEW_BUDGET`],
+//!   waited for in the same frame (so the picture never lags the mouse by
+//!   a frame); once input has been quiet for [`SETTLE`], the full picture.
+//! - A reload that fails keeps the last good scene and picture, shows the
+//!   diagnostics as `imp4 check` words them and prints them on stderr.
+//! - Standard output carries only the `saved PNG_PATH IMP4_PATH` lines.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use super::controls::Action;
+use super::save::{save_view, SavedView};
+use super::state::{Input, ViewState};
+use super::worker::{Quality, RenderJob, Reply, Request, Worker};
+use crate::check::{check_file, Checked};
+use crate::diagnostics::render as render_diagnostics;
+use crate::ir::Scene;
+use crate::render::Picture;
+
+/// What a preview frame may cost.
+pub const PREVIEW_BUDGET: Duration = Duration::from_millis(40);
+/// How long input must be quiet before the full picture is made.
+pub const SETTLE: Duration = Duration::from_millis(150);
+/// The most a preview may be reduced, per side.
+const MAX_PREVIEW_DIVISOR: u32 = 8;
+
+/// The preview size for a picture area of `area` pixels at a measured
+/// `seconds_per_pixel`: the area divided by the smallest whole number (at
+/// most [`MAX_PREVIEW_DIVISOR`]) that brings a frame within
+/// [`PREVIEW_BUDGET`]; the area itself when it is within already.
+pub fn preview_size(area: [u32; 2], seconds_per_pixel: f64) -> [u32; 2] {
+    let cost = seconds_per_pixel * f64::from(area[0]) * f64::from(area[1]);
+    let divisor = (cost / PREVIEW_BUDGET.as_secs_f64()).sqrt().ceil();
+    let divisor = if divisor.is_finite() { divisor.clamp(1.0, f64::from(MAX_PREVIEW_DIVISOR)) as u32 } else { 1 };
+    area.map(|side| side.div_ceil(divisor))
+}
+
+/// A checked scene ready for the viewer, or the report of why not.
+pub struct Loaded {
+    pub scene: Scene,
+    /// The scene file's text, as checked (what a saved view rewrites).
+    pub source: String,
+    /// Every file the check read, to watch.
+    pub files: Vec<PathBuf>,
+}
+
+/// Checks the scene at `path`: the scene, or the diagnostics in `imp4
+/// check`'s words (with the file list, so that a broken import is watched).
+pub fn load(path: &Path) -> Result<Loaded, (String, Vec<PathBuf>)> {
+    let checked = match check_file(path) {
+        Ok(checked) => checked,
+        Err(error) => {
+            let message = format!("error: cannot read {}: {error}", path.display());
+            return Err((message, vec![path.to_path_buf()]));
+        }
+    };
+    let Checked {
+        sources,
+        problems,
+        scene,
+        files,
+    } = checked;
+    let report = render_diagnostics(&sources, &problems);
+    match scene {
+        Some(scene) if !problems.iter().any(|p| !p.is_warning()) => {
+            if !report.is_empty() {
+                eprint!("{report}");
+            }
+            Ok(Loaded {
+                scene,
+                source: sources.text(0).unwrap_or_default().to_string(),
+                files,
+            })
+        }
+        Some(_) | None if !report.is_empty() => Err((report, files)),
+        _ => Err((
+            format!("error: {} has nothing to draw (no surface)", path.display()),
+            files,
+        )),
+    }
+}
+
+/// The render thread's answers as the panel shows them.
+#[derive(Default)]
+pub struct Status {
+    pub backend: String,
+    pub frame_time: Option<Duration>,
+    pub tree_time: Option<Duration>,
+    /// Notes from the engine and the last save, newest last.
+    pub messages: Vec<String>,
+    /// A failure of the engine, shown over the picture.
+    pub failure: Option<String>,
+}
+
+pub struct Session {
+    path: PathBuf,
+    scene: Arc<Scene>,
+    source: String,
+    pub state: ViewState,
+    /// The last reload's diagnostics, while the file has errors.
+    pub diagnostics: Option<String>,
+    pub status: Status,
+    worker: Worker,
+    /// Bumped whenever something besides the camera and size changes the
+    /// picture, so that a job names the picture it asks for.
+    version: u64,
+    sent: Sent,
+    requested: Option<RenderJob>,
+    /// The picture on screen and the job it answered.
+    pub shown: Option<(RenderJob, Picture)>,
+    /// Set when `shown` changed since the window last took it.
+    pub fresh: bool,
+    last_input: Option<Instant>,
+    /// Measured render cost, for sizing previews.
+    seconds_per_pixel: f64,
+    saving: bool,
+    pub quit: bool,
+}
+
+/// What the render thread was last told besides jobs.
+#[derive(Default, PartialEq)]
+struct Sent {
+    params: Vec<f64>,
+    samples: u32,
+    tree_depth: u32,
+}
+
+impl Session {
+    pub fn new(path: PathBuf, loaded: Loaded, worker: Worker) -> Session {
+        let state = ViewState::new(&loaded.scene);
+        let mut session = Session {
+            path,
+            scene: Arc::new(loaded.scene),
+            source: loaded.source,
+            state,
+            diagnostics: None,
+            status: Status::default(),
+            worker,
+            version: 0,
+            sent: Sent::default(),
+            requested: None,
+            shown: None,
+            fresh: false,
+            last_input: None,
+            seconds_per_pixel: 0.0,
+            saving: false,
+            quit: false,
+        };
+        session.send_scene();
+        session
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    fn send_scene(&mut self) {
+        self.version += 1;
+        self.sent = Sent {
+            params: self.state.param_values(),
+            samples: self.state.samples,
+            tree_depth: self.state.tree_depth,
+        };
+        self.worker.send(Request::Scene {
+            scene: Arc::clone(&self.scene),
+            params: self.sent.params.clone(),
+            samples: self.sent.samples,
+            tree_depth: self.sent.tree_depth,
+        });
+    }
+
+    /// Does what the user asked.
+    pub fn act(&mut self, action: Action, area: [u32; 2]) {
+        match action {
+            Action::Input(input) => {
+                if matches!(input, Input::Drag { .. } | Input::Wheel { .. }) {
+                    self.last_input = Some(Instant::now());
+                }
+                self.state.apply(input);
+            }
+            Action::Save => self.save(area),
+            Action::Quit => self.quit = true,
+        }
+    }
+
+    /// Re-checks the scene after its files changed; returns the files to
+    /// watch from now on.
+    pub fn reload(&mut self) -> Vec<PathBuf> {
+        match load(&self.path) {
+            Ok(loaded) => {
+                self.state = self.state.reloaded(&loaded.scene);
+                self.scene = Arc::new(loaded.scene);
+                self.source = loaded.source;
+                self.diagnostics = None;
+                self.status.failure = None;
+                eprintln!("note: reloaded {}", self.path.display());
+                self.send_scene();
+                loaded.files
+            }
+            Err((report, files)) => {
+                eprint!("{report}");
+                if !report.ends_with('\n') {
+                    eprintln!();
+                }
+                self.diagnostics = Some(report);
+                files
+            }
+        }
+    }
+
+    /// The frame's work: replies in, settings and the right job out.
+    /// Returns how soon the window should draw again, if it must.
+    pub fn update(&mut self, area: [u32; 2]) -> Option<Duration> {
+        self.take_replies();
+        let sent = Sent {
+            params: self.state.param_values(),
+            samples: self.state.samples,
+            tree_depth: self.state.tree_depth,
+        };
+        if sent != self.sent {
+            if sent.params != self.sent.params {
+                self.worker.send(Request::Params(sent.params.clone()));
+            }
+            if sent.samples != self.sent.samples {
+                self.worker.send(Request::Samples(sent.samples));
+            }
+            if sent.tree_depth != self.sent.tree_depth {
+                self.worker.send(Request::TreeDepth(sent.tree_depth));
+            }
+            self.sent = sent;
+            self.version += 1;
+        }
+        if area[0] == 0 || area[1] == 0 {
+            return None;
+        }
+        let interacting = self.last_input.is_some_and(|t| t.elapsed() < SETTLE);
+        let job = self.job(area, interacting);
+        if self.requested != Some(job) {
+            self.requested = Some(job);
+            self.worker.send(Request::Render(job));
+            if job.quality == Quality::Preview {
+                self.wait_for(job);
+            }
+        }
+        interacting.then_some(SETTLE)
+    }
+
+    /// The job for the current state: a preview while interacting (when
+    /// the full picture would be slow), else the full picture.
+    fn job(&self, area: [u32; 2], interacting: bool) -> RenderJob {
+        let full = RenderJob {
+            camera: self.state.camera(),
+            width: area[0],
+            height: area[1],
+            quality: Quality::Full,
+            version: self.version,
+        };
+        let [width, height] = preview_size(area, self.seconds_per_pixel);
+        if !interacting || [width, height] == area {
+            return full;
+        }
+        RenderJob {
+            width,
+            height,
+            quality: Quality::Preview,
+            ..full
+        }
+    }
+
+    /// Waits a little for `job`'s picture, so that this frame shows it.
+    fn wait_for(&mut self, job: RenderJob) {
+        let deadline = Instant::now() + 2 * PREVIEW_BUDGET;
+        while let Some(left) = deadline.checked_duration_since(Instant::now()) {
+            let Some(reply) = self.worker.recv_timeout(left) else {
+                return;
+            };
+            let done = matches!(&reply, Reply::Picture { job: j, .. } if *j == job);
+            self.take(reply);
+            if done {
+                return;
+            }
+        }
+    }
+
+    fn take_replies(&mut self) {
+        while let Some(reply) = self.worker.try_recv() {
+            self.take(reply);
+        }
+    }
+
+    fn take(&mut self, reply: Reply) {
+        match reply {
+            Reply::Ready { backend } => self.status.backend = backend,
+            Reply::Note(note) => {
+                eprintln!("{note}");
+                self.status.messages.push(note);
+            }
+            Reply::Picture { job, picture, time } => {
+                let pixels = f64::from(job.width) * f64::from(job.height);
+                let measured = time.as_secs_f64() / pixels.max(1.0);
+                self.seconds_per_pixel = if self.seconds_per_pixel == 0.0 {
+                    measured
+                } else {
+                    0.5 * (self.seconds_per_pixel + measured)
+                };
+                if job.quality == Quality::Full {
+                    self.status.frame_time = Some(time);
+                }
+                self.shown = Some((job, picture));
+                self.fresh = true;
+            }
+            Reply::Trees { time } => self.status.tree_time = time,
+            Reply::Saved(result) => {
+                self.saving = false;
+                match result {
+                    Ok((png, scene)) => {
+                        let mut stdout = std::io::stdout().lock();
+                        let _ = writeln!(stdout, "saved {} {}", png.display(), scene.display());
+                        let _ = stdout.flush();
+                        self.status.messages.push(format!("saved {}", png.display()));
+                    }
+                    Err(error) => {
+                        let message = format!("error: cannot save the view: {error}");
+                        eprintln!("{message}");
+                        self.status.messages.push(message);
+                    }
+                }
+            }
+            Reply::Failed(message) => {
+                eprintln!("{message}");
+                self.status.failure = Some(message);
+            }
+        }
+    }
+
+    /// Saves the current view at the picture area's size, at full quality.
+    fn save(&mut self, area: [u32; 2]) {
+        if self.saving || area[0] == 0 || area[1] == 0 {
+            return;
+        }
+        self.saving = true;
+        let job = RenderJob {
+            quality: Quality::Full,
+            ..self.job(area, false)
+        };
+        let (samples, tree_depth) = self.state.setting_overrides();
+        let view = SavedView {
+            camera: job.camera,
+            params: self.state.param_values(),
+            width: job.width,
+            height: job.height,
+            samples,
+            tree_depth,
+        };
+        let path = self.path.clone();
+        let source = self.source.clone();
+        let scene = Arc::clone(&self.scene);
+        self.worker.send(Request::Save {
+            job,
+            write: Box::new(move |picture: &Picture| {
+                save_view(&path, &source, &scene, &view, picture).map_err(|e| e.to_string())
+            }),
+        });
+    }
+}

@@ -1,0 +1,524 @@
+//! The viewer's state: the scene's own camera, the user's turn of it, and
+//! the panel's values, as a plain struct that pure functions of [`Input`]
+//! update. The window only draws it, so everything here is tested without
+//! one.
+//!
+//! In: a checked [`Scene`] and the user's inputs. Out: the [`Camera`] and
+//! param values to render with.
+//!
+//! What holds (docs/language.md section 17):
+//! - Every turn is about the camera's `to`: the frame (right, up', over',
+//!   back) is the scene camera's frame times a rotation, `from` is `to`
+//!   plus the distance along back. The surfaces never move.
+//! - A left drag (orbit) turns (right, back) by `dx` and (up, back) by
+//!   `-dy`; a right or Shift drag (4D turn) turns (right, over) by `dx` and
+//!   (up, over) by `-dy`, at [`DRAG_RADIANS_PER_POINT`], with dy positive
+//!   downwards. Grabbing: dragging right shows more of the object's left.
+//! - The wheel scales the distance to `to` (or an orthographic `height`)
+//!   by [`ZOOM_PER_NOTCH`] per notch up; PageUp and PageDown move `to` and
+//!   `from` along over' by [`HYPERPLANE_STEP`] of the camera's reach.
+//! - The rotation stays in SO(4) (det +1) however many turns it takes.
+//! - A reload keeps the turn, the hyperplane shift, the zoom, and every
+//!   param whose name is still there (clamped into its new range).
+
+use glam::{DMat4, DVec4};
+
+use super::turn::{self, Plane};
+use crate::ir::{Camera, Projection, Scene};
+use crate::render::Frame;
+
+/// Radians of turn per point of mouse motion: half a turn across about
+/// 300 points.
+pub const DRAG_RADIANS_PER_POINT: f64 = 0.01;
+/// The factor of the distance (or height) per wheel notch towards the object.
+pub const ZOOM_PER_NOTCH: f64 = 0.9;
+/// A PageUp or PageDown step, as a fraction of the distance from `from` to
+/// `to` (or of an orthographic `height`).
+pub const HYPERPLANE_STEP: f64 = 0.02;
+/// The zoom stays within these factors of the scene's own.
+const ZOOM_LIMITS: (f64, f64) = (1e-3, 1e3);
+
+/// A param as the panel shows it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamSlider {
+    pub name: String,
+    pub value: f64,
+    pub default: f64,
+    /// The declared range, or a span around the default when there is none.
+    pub range: (f64, f64),
+}
+
+impl ParamSlider {
+    fn new(param: &crate::ir::Param) -> ParamSlider {
+        let range = param.range.unwrap_or_else(|| {
+            let reach = param.default.abs().max(1.0);
+            (param.default - reach, param.default + reach)
+        });
+        ParamSlider {
+            name: param.name.clone(),
+            value: param.default,
+            default: param.default,
+            range,
+        }
+    }
+}
+
+/// The two kinds of mouse drag.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum DragKind {
+    /// Left drag: turns (right, back) and (up, back).
+    Orbit,
+    /// Right drag or Shift with left drag: turns (right, over) and (up, over).
+    Turn4,
+}
+
+/// One thing the user did, already in the viewer's terms.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum Input {
+    /// Mouse motion in points, `dy` positive downwards.
+    Drag { kind: DragKind, dx: f64, dy: f64 },
+    /// Wheel notches, positive away from the user (towards the object).
+    Wheel { notches: f64 },
+    /// PageUp (+1) and PageDown (-1) steps along over'.
+    Hyperplane { steps: f64 },
+    /// Back to the scene's own camera.
+    Reset,
+    /// A turn in one plane of the current frame.
+    TurnBy { plane: Plane, angle: f64 },
+    /// One of the six angles of [`ViewState::angles`], the others kept.
+    SetAngle { plane: Plane, angle: f64 },
+    /// Every angle to its nearest quarter turn: an axis-aligned view.
+    SnapAngles,
+    SetParam { index: usize, value: f64 },
+    SetSamples(u32),
+    SetTreeDepth(u32),
+}
+
+/// The whole state the window draws and the renderer reads.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ViewState {
+    /// The scene's own camera.
+    home: Camera,
+    /// The current frame is the home frame times this.
+    rotation: DMat4,
+    /// `to` minus the home camera's `to`, in world coordinates.
+    shift: DVec4,
+    /// The distance to `to` (or the orthographic height) over the home one.
+    zoom: f64,
+    pub params: Vec<ParamSlider>,
+    pub samples: u32,
+    pub tree_depth: u32,
+    scene_samples: u32,
+    scene_tree_depth: u32,
+}
+
+impl ViewState {
+    pub fn new(scene: &Scene) -> ViewState {
+        ViewState {
+            home: scene.camera,
+            rotation: DMat4::IDENTITY,
+            shift: DVec4::ZERO,
+            zoom: 1.0,
+            params: scene.params.iter().map(ParamSlider::new).collect(),
+            samples: scene.render.samples,
+            tree_depth: scene.render.tree_depth,
+            scene_samples: scene.render.samples,
+            scene_tree_depth: scene.render.tree_depth,
+        }
+    }
+
+    /// The state for a reloaded `scene`: the same turn, shift and zoom, the
+    /// values of params still named the same, and the panel's samples and
+    /// tree depth if the user changed them.
+    pub fn reloaded(&self, scene: &Scene) -> ViewState {
+        let mut next = ViewState::new(scene);
+        next.rotation = self.rotation;
+        next.shift = self.shift;
+        next.zoom = self.zoom;
+        for slider in &mut next.params {
+            if let Some(old) = self.params.iter().find(|p| p.name == slider.name) {
+                slider.value = old.value.clamp(slider.range.0, slider.range.1);
+            }
+        }
+        if self.samples != self.scene_samples {
+            next.samples = self.samples;
+        }
+        if self.tree_depth != self.scene_tree_depth {
+            next.tree_depth = self.tree_depth;
+        }
+        next
+    }
+
+    /// The current frame as a matrix, columns (right, up', over', back).
+    pub fn frame_matrix(&self) -> DMat4 {
+        Frame::new(&self.home).matrix() * self.rotation
+    }
+
+    pub fn frame(&self) -> Frame {
+        let m = self.frame_matrix();
+        Frame {
+            right: m.x_axis,
+            up: m.y_axis,
+            over: m.z_axis,
+            back: m.w_axis,
+        }
+    }
+
+    /// The camera to render with. Its `up` and `over` are the frame's own
+    /// up' and over', so [`Frame::new`] gives back this frame.
+    pub fn camera(&self) -> Camera {
+        let frame = self.frame();
+        let to = self.home.to + self.shift;
+        let home_distance = (self.home.from - self.home.to).length();
+        let (distance, projection) = match self.home.projection {
+            Projection::Perspective { fov } => {
+                (home_distance * self.zoom, Projection::Perspective { fov })
+            }
+            Projection::Orthographic { height } => (
+                home_distance,
+                Projection::Orthographic {
+                    height: height * self.zoom,
+                },
+            ),
+        };
+        Camera {
+            from: to + distance * frame.back,
+            to,
+            up: frame.up,
+            over: frame.over,
+            projection,
+        }
+    }
+
+    /// The six plane angles of the turn from the scene's camera, in the
+    /// home frame's planes, in radians in (-pi, pi] ([`turn::angles`]).
+    pub fn angles(&self) -> [f64; 6] {
+        turn::angles(self.rotation)
+    }
+
+    /// How far the hyperplane has moved along the current over'.
+    pub fn hyperplane_offset(&self) -> f64 {
+        self.shift.dot(self.frame().over)
+    }
+
+    pub fn param_values(&self) -> Vec<f64> {
+        self.params.iter().map(|p| p.value).collect()
+    }
+
+    /// Samples and tree depth when the panel changed them from the scene's.
+    pub fn setting_overrides(&self) -> (Option<u32>, Option<u32>) {
+        (
+            (self.samples != self.scene_samples).then_some(self.samples),
+            (self.tree_depth != self.scene_tree_depth).then_some(self.tree_depth),
+        )
+    }
+
+    pub fn apply(&mut self, input: Input) {
+        match input {
+            Input::Drag { kind, dx, dy } => {
+                let (horizontal, vertical) = match kind {
+                    DragKind::Orbit => (Plane::RightBack, Plane::UpBack),
+                    DragKind::Turn4 => (Plane::RightOver, Plane::UpOver),
+                };
+                self.turn(horizontal, dx * DRAG_RADIANS_PER_POINT);
+                self.turn(vertical, -dy * DRAG_RADIANS_PER_POINT);
+            }
+            Input::Wheel { notches } => {
+                let zoom = self.zoom * ZOOM_PER_NOTCH.powf(notches);
+                if zoom.is_finite() {
+                    self.zoom = zoom.clamp(ZOOM_LIMITS.0, ZOOM_LIMITS.1);
+                }
+            }
+            Input::Hyperplane { steps } => {
+                let camera = self.camera();
+                let reach = match camera.projection {
+                    Projection::Perspective { .. } => (camera.from - camera.to).length(),
+                    Projection::Orthographic { height } => height,
+                };
+                self.shift += steps * HYPERPLANE_STEP * reach * self.frame().over;
+            }
+            Input::Reset => {
+                self.rotation = DMat4::IDENTITY;
+                self.shift = DVec4::ZERO;
+                self.zoom = 1.0;
+            }
+            Input::TurnBy { plane, angle } => self.turn(plane, angle),
+            Input::SetAngle { plane, angle } => {
+                let mut angles = self.angles();
+                angles[Plane::ALL.iter().position(|&p| p == plane).unwrap_or(0)] = angle;
+                self.rotation = turn::orthonormalize(turn::compose(angles));
+            }
+            Input::SnapAngles => {
+                self.rotation = turn::orthonormalize(turn::compose(
+                    self.angles().map(turn::snap_quarter),
+                ));
+            }
+            Input::SetParam { index, value } => {
+                if let Some(slider) = self.params.get_mut(index) {
+                    if value.is_finite() {
+                        slider.value = value.clamp(slider.range.0, slider.range.1);
+                    }
+                }
+            }
+            Input::SetSamples(samples) => self.samples = samples,
+            Input::SetTreeDepth(depth) => self.tree_depth = depth,
+        }
+    }
+
+    /// Turns the current frame by `angle` in one of its own planes.
+    fn turn(&mut self, plane: Plane, angle: f64) {
+        if angle.is_finite() && angle != 0.0 {
+            self.rotation = turn::orthonormalize(self.rotation * turn::givens(plane, angle));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::check::check_source;
+
+    fn scene(source: &str) -> Scene {
+        let checked = check_source("test.imp4", source);
+        checked.scene.expect("the test scene checks")
+    }
+
+    const BALL: &str = "param r = 0.5 in [0.1, 0.9]; param k = 2;
+        surface s { f(x, y, z, w) = x^2 + y^2 + z^2 + w^2 - r^2 + 0 * k; domain = box(-1, 1); }
+        camera { from = (0, 0, 0, 5); to = (0, 0, 0, 0); up = (0, 1, 0, 0); over = (0, 0, 1, 0); }
+        render { samples = 40; tree_depth = 3; }";
+
+    fn state() -> ViewState {
+        ViewState::new(&scene(BALL))
+    }
+
+    fn assert_close(a: DVec4, b: DVec4) {
+        assert!((a - b).length() < 1e-12, "{a} != {b}");
+    }
+
+    #[test]
+    fn the_untouched_camera_gives_the_scene_s_frame() {
+        let s = scene(BALL);
+        let view = ViewState::new(&s);
+        assert_eq!(view.frame(), Frame::new(&s.camera));
+        let camera = view.camera();
+        assert_close(camera.from, s.camera.from);
+        assert_eq!(Frame::new(&camera), Frame::new(&s.camera));
+    }
+
+    #[test]
+    fn orbit_drag_right_turns_right_towards_back_about_to() {
+        let mut view = state();
+        let before = view.frame();
+        view.apply(Input::Drag {
+            kind: DragKind::Orbit,
+            dx: 10.0,
+            dy: 0.0,
+        });
+        let after = view.frame();
+        let angle = 10.0 * DRAG_RADIANS_PER_POINT;
+        assert_close(after.right, angle.cos() * before.right + angle.sin() * before.back);
+        assert_close(after.back, -angle.sin() * before.right + angle.cos() * before.back);
+        assert_close(after.up, before.up);
+        assert_close(after.over, before.over);
+        let camera = view.camera();
+        assert_close(camera.to, DVec4::ZERO);
+        assert!(((camera.from - camera.to).length() - 5.0).abs() < 1e-12);
+        assert!(camera.from.dot(before.right) < 0.0, "the eye moves left");
+    }
+
+    #[test]
+    fn orbit_drag_down_turns_up_away_from_back() {
+        let mut view = state();
+        let before = view.frame();
+        view.apply(Input::Drag {
+            kind: DragKind::Orbit,
+            dx: 0.0,
+            dy: 10.0,
+        });
+        let after = view.frame();
+        let angle = -10.0 * DRAG_RADIANS_PER_POINT;
+        assert_close(after.up, angle.cos() * before.up + angle.sin() * before.back);
+        assert_close(after.back, -angle.sin() * before.up + angle.cos() * before.back);
+        assert_close(after.right, before.right);
+        assert!(view.camera().from.dot(before.up) > 0.0, "the eye moves up");
+    }
+
+    #[test]
+    fn four_d_drags_turn_the_planes_with_over() {
+        let mut view = state();
+        let before = view.frame();
+        view.apply(Input::Drag {
+            kind: DragKind::Turn4,
+            dx: 20.0,
+            dy: 0.0,
+        });
+        let a = 20.0 * DRAG_RADIANS_PER_POINT;
+        let mid = view.frame();
+        assert_close(mid.right, a.cos() * before.right + a.sin() * before.over);
+        assert_close(mid.over, -a.sin() * before.right + a.cos() * before.over);
+        assert_close(mid.back, before.back);
+        assert_close(view.camera().from, before.back * 5.0);
+        view.apply(Input::Drag {
+            kind: DragKind::Turn4,
+            dx: 0.0,
+            dy: -20.0,
+        });
+        let after = view.frame();
+        assert_close(after.up, a.cos() * mid.up + a.sin() * mid.over);
+        assert_close(after.over, -a.sin() * mid.up + a.cos() * mid.over);
+        assert!((view.frame_matrix().determinant() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn long_drags_stay_in_so4() {
+        let mut view = state();
+        for i in 0..20_000 {
+            let kind = if i % 3 == 0 {
+                DragKind::Turn4
+            } else {
+                DragKind::Orbit
+            };
+            view.apply(Input::Drag {
+                kind,
+                dx: 1.7,
+                dy: -0.9,
+            });
+        }
+        let m = view.frame_matrix();
+        assert!((m.transpose() * m - DMat4::IDENTITY).abs_diff_eq(DMat4::ZERO, 1e-13));
+        assert!((m.determinant() - 1.0).abs() < 1e-13);
+        let rebuilt = Frame::new(&view.camera()).matrix();
+        assert!((rebuilt - m).abs_diff_eq(DMat4::ZERO, 1e-12));
+    }
+
+    #[test]
+    fn wheel_dollies_and_orthographic_wheel_scales_height() {
+        let mut view = state();
+        view.apply(Input::Wheel { notches: 2.0 });
+        let camera = view.camera();
+        assert!(((camera.from - camera.to).length() - 5.0 * 0.81).abs() < 1e-12);
+        let mut ortho = ViewState::new(&scene(&BALL.replace(
+            "over = (0, 0, 1, 0);",
+            "over = (0, 0, 1, 0); projection = orthographic; height = 3;",
+        )));
+        ortho.apply(Input::Wheel { notches: -1.0 });
+        let camera = ortho.camera();
+        let Projection::Orthographic { height } = camera.projection else {
+            panic!("the projection stays orthographic");
+        };
+        assert!((height - 3.0 / 0.9).abs() < 1e-12);
+        assert!(((camera.from - camera.to).length() - 5.0).abs() < 1e-12);
+        ortho.apply(Input::Wheel { notches: 1e9 });
+        assert!(ortho.zoom >= ZOOM_LIMITS.0);
+    }
+
+    #[test]
+    fn page_keys_move_the_hyperplane_along_over() {
+        let mut view = state();
+        view.apply(Input::Hyperplane { steps: 1.0 });
+        let camera = view.camera();
+        let step = HYPERPLANE_STEP * 5.0;
+        assert_close(camera.to, step * DVec4::Z);
+        assert_close(camera.from, step * DVec4::Z + 5.0 * DVec4::W);
+        assert!((view.hyperplane_offset() - step).abs() < 1e-12);
+        view.apply(Input::Hyperplane { steps: -2.0 });
+        assert!((view.hyperplane_offset() + step).abs() < 1e-12);
+    }
+
+    #[test]
+    fn reset_returns_to_the_scene_s_camera() {
+        let mut view = state();
+        let home = view.clone();
+        view.apply(Input::Drag {
+            kind: DragKind::Turn4,
+            dx: 33.0,
+            dy: 12.0,
+        });
+        view.apply(Input::Wheel { notches: 3.0 });
+        view.apply(Input::Hyperplane { steps: 4.0 });
+        view.apply(Input::Reset);
+        assert_eq!(view, home);
+    }
+
+    #[test]
+    fn quarter_turn_buttons_and_snapping_give_axis_aligned_views() {
+        let mut view = state();
+        view.apply(Input::TurnBy {
+            plane: Plane::RightOver,
+            angle: std::f64::consts::FRAC_PI_2,
+        });
+        // right = e_x turns into over = e_z: the picture now shows z to the right.
+        assert_close(view.frame().right, DVec4::Z);
+        assert_close(view.frame().over, -DVec4::X);
+        view.apply(Input::Drag {
+            kind: DragKind::Orbit,
+            dx: 7.0,
+            dy: -4.0,
+        });
+        view.apply(Input::SnapAngles);
+        assert_close(view.frame().right, DVec4::Z);
+        assert_close(view.frame().back, DVec4::W);
+        let angles = view.angles();
+        assert!((angles[1] - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        view.apply(Input::SetAngle {
+            plane: Plane::RightOver,
+            angle: 0.0,
+        });
+        assert_close(view.frame().right, DVec4::X);
+    }
+
+    #[test]
+    fn params_clamp_into_their_range_and_unranged_ones_get_a_span() {
+        let mut view = state();
+        assert_eq!(view.params[0].range, (0.1, 0.9));
+        assert_eq!(view.params[1].range, (0.0, 4.0));
+        view.apply(Input::SetParam {
+            index: 0,
+            value: 7.0,
+        });
+        assert_eq!(view.param_values(), vec![0.9, 2.0]);
+        view.apply(Input::SetParam {
+            index: 9,
+            value: 1.0,
+        });
+        view.apply(Input::SetParam {
+            index: 1,
+            value: f64::NAN,
+        });
+        assert_eq!(view.param_values(), vec![0.9, 2.0]);
+    }
+
+    #[test]
+    fn a_reload_keeps_the_turn_and_the_params_still_named() {
+        let mut view = state();
+        view.apply(Input::Drag {
+            kind: DragKind::Turn4,
+            dx: 25.0,
+            dy: 5.0,
+        });
+        view.apply(Input::SetParam {
+            index: 0,
+            value: 0.8,
+        });
+        view.apply(Input::SetParam {
+            index: 1,
+            value: 3.0,
+        });
+        view.apply(Input::SetSamples(77));
+        let edited = BALL
+            .replace("param k = 2;", "param j = 2;")
+            .replace("0 * k", "0 * j")
+            .replace("[0.1, 0.9]", "[0.1, 0.7]")
+            .replace("tree_depth = 3", "tree_depth = 4");
+        let reloaded = view.reloaded(&scene(&edited));
+        assert_eq!(reloaded.frame(), view.frame());
+        assert_eq!(reloaded.camera(), view.camera());
+        assert_eq!(reloaded.params[0].value, 0.7, "clamped into the new range");
+        assert_eq!(reloaded.params[1].name, "j");
+        assert_eq!(reloaded.params[1].value, 2.0, "a new param starts at its default");
+        assert_eq!(reloaded.samples, 77, "the user's samples survive");
+        assert_eq!(reloaded.tree_depth, 4, "the scene's new tree depth is taken");
+        assert_eq!(reloaded.setting_overrides(), (Some(77), None));
+    }
+}

@@ -1,0 +1,253 @@
+//! The viewer's render thread: it owns the [`Engine`], so that a slow
+//! frame or a tree build never freezes the window.
+//!
+//! In: [`Request`]s from the window. Out: [`Reply`]s, each followed by a
+//! call of the window's `wake` (which wakes the event loop).
+//!
+//! What holds: requests are handled in order, except that of several
+//! waiting renders only the newest is made (older ones are stale views);
+//! a save always renders its own picture at full quality; the thread ends
+//! when the [`Worker`] is dropped.
+
+use std::path::PathBuf;
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use crate::ir::{Camera, Scene};
+use crate::render::engine::{Backend, Engine};
+use crate::render::{Overrides, Picture};
+
+/// How a picture is wanted.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Quality {
+    /// Reduced resolution while the user drags.
+    Preview,
+    /// The picture area's own size.
+    Full,
+}
+
+/// One picture to render.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct RenderJob {
+    pub camera: Camera,
+    pub width: u32,
+    pub height: u32,
+    pub quality: Quality,
+    /// The session's count of param, setting and scene changes: a job asks
+    /// for the picture of that version.
+    pub version: u64,
+}
+
+/// Writes a saved view once its picture is rendered; returns the PNG's and
+/// the scene's paths.
+pub type SaveWriter = Box<dyn FnOnce(&Picture) -> Result<(PathBuf, PathBuf), String> + Send>;
+
+pub enum Request {
+    /// A new or reloaded scene: a fresh engine for it.
+    Scene {
+        scene: Arc<Scene>,
+        params: Vec<f64>,
+        samples: u32,
+        tree_depth: u32,
+    },
+    /// New param values: the trees rebuild in the background.
+    Params(Vec<f64>),
+    Samples(u32),
+    TreeDepth(u32),
+    Render(RenderJob),
+    Save { job: RenderJob, write: SaveWriter },
+}
+
+pub enum Reply {
+    /// The engine for the latest scene is ready, on this backend.
+    Ready { backend: String },
+    /// A note or warning of the engine's (a fallback to the CPU, say).
+    Note(String),
+    Picture {
+        job: RenderJob,
+        picture: Picture,
+        time: Duration,
+    },
+    /// The full-depth trees are in, built in this long.
+    Trees { time: Option<Duration> },
+    Saved(Result<(PathBuf, PathBuf), String>),
+    /// The engine could not be made or could not render.
+    Failed(String),
+}
+
+pub struct Worker {
+    requests: Option<Sender<Request>>,
+    replies: Receiver<Reply>,
+    thread: Option<JoinHandle<()>>,
+}
+
+/// How often a pending tree build is looked at while nothing else comes.
+const TREE_POLL: Duration = Duration::from_millis(15);
+
+impl Worker {
+    pub fn start(backend: Backend, wake: impl Fn() + Send + 'static) -> Worker {
+        let (requests, inbox) = mpsc::channel();
+        let (outbox, replies) = mpsc::channel();
+        let thread = std::thread::Builder::new()
+            .name("imp4-view-render".into())
+            .spawn(move || {
+                let reply = |message: Reply| {
+                    if outbox.send(message).is_ok() {
+                        wake();
+                    }
+                };
+                serve(backend, &inbox, &reply);
+            })
+            .expect("cannot start the render thread");
+        Worker {
+            requests: Some(requests),
+            replies,
+            thread: Some(thread),
+        }
+    }
+
+    pub fn send(&self, request: Request) {
+        if let Some(requests) = &self.requests {
+            // The thread only stops when this sender is dropped.
+            let _ = requests.send(request);
+        }
+    }
+
+    pub fn try_recv(&self) -> Option<Reply> {
+        self.replies.try_recv().ok()
+    }
+
+    /// Waits at most `timeout` for the next reply.
+    pub fn recv_timeout(&self, timeout: Duration) -> Option<Reply> {
+        self.replies.recv_timeout(timeout).ok()
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.requests = None;
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+/// The thread's loop: until the window hangs up.
+fn serve(backend: Backend, inbox: &Receiver<Request>, reply: &dyn Fn(Reply)) {
+    let mut engine: Option<Engine> = None;
+    loop {
+        let pending = engine.as_ref().is_some_and(Engine::trees_pending);
+        let first = if pending {
+            match inbox.recv_timeout(TREE_POLL) {
+                Ok(request) => Some(request),
+                Err(RecvTimeoutError::Timeout) => None,
+                Err(RecvTimeoutError::Disconnected) => return,
+            }
+        } else {
+            match inbox.recv() {
+                Ok(request) => Some(request),
+                Err(_) => return,
+            }
+        };
+        let mut batch: Vec<Request> = first.into_iter().collect();
+        batch.extend(inbox.try_iter());
+        // Only the newest of the waiting renders is still wanted.
+        let newest_render = batch
+            .iter()
+            .rposition(|r| matches!(r, Request::Render(_)));
+        for (index, request) in batch.into_iter().enumerate() {
+            match request {
+                Request::Render(_) if Some(index) != newest_render => {}
+                request => handle(request, backend, &mut engine, reply),
+            }
+        }
+        if let Some(engine) = &mut engine {
+            if engine.poll_trees() {
+                reply(Reply::Trees {
+                    time: engine.tree_build_time(),
+                });
+            }
+        }
+    }
+}
+
+fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply: &dyn Fn(Reply)) {
+    match request {
+        Request::Scene {
+            scene,
+            params,
+            samples,
+            tree_depth,
+        } => {
+            // The old engine goes first, so that two never hold the GPU's memory.
+            *engine = None;
+            let overrides = Overrides {
+                samples: Some(samples),
+                tree_depth: Some(tree_depth),
+                ..Overrides::default()
+            };
+            match Engine::new(&scene, params, overrides, backend) {
+                Ok(mut made) => {
+                    reply(Reply::Ready {
+                        backend: made.description(),
+                    });
+                    made.take_notes().into_iter().for_each(|n| reply(Reply::Note(n)));
+                    reply(Reply::Trees {
+                        time: made.tree_build_time(),
+                    });
+                    *engine = Some(made);
+                }
+                Err(error) => reply(Reply::Failed(error.to_string())),
+            }
+        }
+        Request::Params(params) => {
+            if let Some(engine) = engine {
+                engine.set_params(params);
+            }
+        }
+        Request::Samples(samples) => {
+            if let Some(engine) = engine {
+                engine.set_samples(samples);
+            }
+        }
+        Request::TreeDepth(depth) => {
+            if let Some(engine) = engine {
+                engine.set_tree_depth(depth);
+            }
+        }
+        Request::Render(job) => {
+            if let Some(engine) = engine {
+                let start = Instant::now();
+                match engine.render(&job.camera, job.width, job.height, &|| {}) {
+                    Ok(picture) => reply(Reply::Picture {
+                        job,
+                        picture,
+                        time: start.elapsed(),
+                    }),
+                    Err(error) => reply(Reply::Failed(error.to_string())),
+                }
+                let notes = engine.take_notes();
+                if !notes.is_empty() {
+                    notes.into_iter().for_each(|n| reply(Reply::Note(n)));
+                    reply(Reply::Ready {
+                        backend: engine.description(),
+                    });
+                }
+            }
+        }
+        Request::Save { job, write } => {
+            let Some(engine) = engine else {
+                reply(Reply::Saved(Err("no picture to save yet".into())));
+                return;
+            };
+            engine.wait_trees();
+            let saved = engine
+                .render(&job.camera, job.width, job.height, &|| {})
+                .map_err(|e| e.to_string())
+                .and_then(|picture| write(&picture));
+            reply(Reply::Saved(saved));
+        }
+    }
+}

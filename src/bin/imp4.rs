@@ -22,6 +22,8 @@ enum Command {
     Check(cli::CheckArgs),
     /// Print F and its gradient at a point, or F's interval enclosure over a box.
     Eval(cli::EvalArgs),
+    /// Open a scene in the interactive viewer: turn it in the six planes of R^4, live.
+    View(cli::ViewArgs),
 }
 
 fn main() -> ExitCode {
@@ -30,5 +32,6 @@ fn main() -> ExitCode {
     cli::exit(cli::guarded(|| match command {
         Command::Check(args) => cli::check_command(&args),
         Command::Eval(args) => cli::eval_command(&args),
+        Command::View(args) => cli::view_command(&args),
     }))
 }

@@ -12,10 +12,12 @@ mod compile;
 mod eval;
 mod params;
 mod render;
+mod view;
 
 pub use check::{check_command, CheckArgs, Format};
 pub use compile::{compile_command, CompileArgs, Emit};
 pub use eval::{eval_command, EvalArgs};
+pub use view::{view_command, ViewArgs};
 pub use params::param_values;
 pub use render::{Backend, RenderArgs, MAX_SIZE};
 

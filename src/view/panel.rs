@@ -177,7 +177,7 @@ fn picture(
     }
     gizmo::paint(
         &painter,
-        rect.left_bottom() + Vec2::new(56.0, -56.0),
+        rect.left_top() + Vec2::new(56.0, 56.0),
         40.0,
         &session.state.frame(),
     );
@@ -186,14 +186,16 @@ fn picture(
         .as_deref()
         .or(session.status.failure.as_deref());
     if let Some(text) = overlay {
-        let galley = painter.layout(
+        // At the bottom, so that the last good picture stays in view above;
+        // unwrapped, so that the carets stay under what they point at.
+        let galley = painter.layout_no_wrap(
             text.to_string(),
-            FontId::monospace(13.0),
+            FontId::monospace(12.0),
             Color32::from_rgb(255, 220, 200),
-            rect.width() - 24.0,
         );
-        let frame = Rect::from_min_size(rect.min + Vec2::splat(8.0), galley.size() + Vec2::splat(8.0));
-        painter.rect_filled(frame, CornerRadius::same(4), Color32::from_black_alpha(200));
+        let size = galley.size() + Vec2::splat(8.0);
+        let frame = Rect::from_min_size(rect.left_bottom() + Vec2::new(8.0, -8.0 - size.y), size);
+        painter.rect_filled(frame, CornerRadius::same(4), Color32::from_black_alpha(190));
         painter.galley(frame.min + Vec2::splat(4.0), galley, Color32::WHITE);
     } else if texture.is_none() {
         painter.text(

@@ -324,7 +324,7 @@ impl Session {
                 self.shown = Some((job, picture));
                 self.fresh = true;
             }
-            Reply::Trees { time } => self.status.tree_time = time,
+            Reply::Trees(time) => self.status.tree_time = Some(time),
             Reply::Saved(result) => {
                 self.saving = false;
                 match result {
@@ -335,7 +335,7 @@ impl Session {
                         self.status.messages.push(format!("saved {}", png.display()));
                     }
                     Err(error) => {
-                        let message = format!("error: cannot save the view: {error}");
+                        let message = format!("error: {error}");
                         eprintln!("{message}");
                         self.status.messages.push(message);
                     }

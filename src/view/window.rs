@@ -48,11 +48,11 @@ pub fn run(
     picture_size: [u32; 2],
 ) -> Result<(), String> {
     let watcher_proxy = event_loop.create_proxy();
-    let mut watcher = SceneWatcher::new(Box::new(move || {
+    let mut watcher = SceneWatcher::new(move || {
         let _ = watcher_proxy.send_event(Wake::Files);
-    }))
+    })
     .map_err(|e| format!("cannot watch the scene's files: {e}"))?;
-    watcher.watch(&files);
+    watch(&mut watcher, &files);
     let mut app = App {
         session,
         watcher,
@@ -69,6 +69,13 @@ pub fn run(
         .run_app(&mut app)
         .map_err(|e| format!("the window system failed: {e}"))?;
     app.failure.map_or(Ok(()), Err)
+}
+
+/// Watches `files`; a failure only costs hot reload, so it is a warning.
+fn watch(watcher: &mut SceneWatcher, files: &[PathBuf]) {
+    if let Err(error) = watcher.watch(files) {
+        eprintln!("warning: cannot watch the scene's files: {error}");
+    }
 }
 
 struct App {
@@ -246,7 +253,7 @@ impl ApplicationHandler<Wake> for App {
     fn user_event(&mut self, _: &ActiveEventLoop, wake: Wake) {
         if let Wake::Files = wake {
             let files = self.session.reload();
-            self.watcher.watch(&files);
+            watch(&mut self.watcher, &files);
         }
         if let Some(window) = &self.window {
             window.request_redraw();

@@ -6,17 +6,17 @@
 //!
 //! What holds: requests are handled in order, except that of several
 //! waiting renders only the newest is made (older ones are stale views);
-//! a save always renders its own picture at full quality; the thread ends
-//! when the [`Worker`] is dropped.
+//! a save always renders its own picture at full quality; once the
+//! [`Worker`] is dropped the thread ends after the request in hand, and
+//! nobody waits for it (quitting never waits for a slow frame).
 
 use std::path::PathBuf;
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::Arc;
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::ir::{Camera, Scene};
-use crate::render::engine::{Backend, Engine};
+use crate::render::engine::{Backend, Engine, EngineError};
 use crate::render::{Overrides, Picture};
 
 /// How a picture is wanted.
@@ -71,16 +71,15 @@ pub enum Reply {
         time: Duration,
     },
     /// The full-depth trees are in, built in this long.
-    Trees { time: Option<Duration> },
+    Trees(Duration),
     Saved(Result<(PathBuf, PathBuf), String>),
     /// The engine could not be made or could not render.
     Failed(String),
 }
 
 pub struct Worker {
-    requests: Option<Sender<Request>>,
+    requests: Sender<Request>,
     replies: Receiver<Reply>,
-    thread: Option<JoinHandle<()>>,
 }
 
 /// How often a pending tree build is looked at while nothing else comes.
@@ -90,7 +89,7 @@ impl Worker {
     pub fn start(backend: Backend, wake: impl Fn() + Send + 'static) -> Worker {
         let (requests, inbox) = mpsc::channel();
         let (outbox, replies) = mpsc::channel();
-        let thread = std::thread::Builder::new()
+        std::thread::Builder::new()
             .name("imp4-view-render".into())
             .spawn(move || {
                 let reply = |message: Reply| {
@@ -101,18 +100,12 @@ impl Worker {
                 serve(backend, &inbox, &reply);
             })
             .expect("cannot start the render thread");
-        Worker {
-            requests: Some(requests),
-            replies,
-            thread: Some(thread),
-        }
+        Worker { requests, replies }
     }
 
     pub fn send(&self, request: Request) {
-        if let Some(requests) = &self.requests {
-            // The thread only stops when this sender is dropped.
-            let _ = requests.send(request);
-        }
+        // The thread only stops once this sender is dropped.
+        let _ = self.requests.send(request);
     }
 
     pub fn try_recv(&self) -> Option<Reply> {
@@ -122,15 +115,6 @@ impl Worker {
     /// Waits at most `timeout` for the next reply.
     pub fn recv_timeout(&self, timeout: Duration) -> Option<Reply> {
         self.replies.recv_timeout(timeout).ok()
-    }
-}
-
-impl Drop for Worker {
-    fn drop(&mut self) {
-        self.requests = None;
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
-        }
     }
 }
 
@@ -165,9 +149,7 @@ fn serve(backend: Backend, inbox: &Receiver<Request>, reply: &dyn Fn(Reply)) {
         }
         if let Some(engine) = &mut engine {
             if engine.poll_trees() {
-                reply(Reply::Trees {
-                    time: engine.tree_build_time(),
-                });
+                reply(Reply::Trees(engine.tree_time()));
             }
         }
     }
@@ -191,12 +173,10 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
             match Engine::new(&scene, params, overrides, backend) {
                 Ok(mut made) => {
                     reply(Reply::Ready {
-                        backend: made.description(),
+                        backend: made.active().to_string(),
                     });
                     made.take_notes().into_iter().for_each(|n| reply(Reply::Note(n)));
-                    reply(Reply::Trees {
-                        time: made.tree_build_time(),
-                    });
+                    reply(Reply::Trees(made.tree_time()));
                     *engine = Some(made);
                 }
                 Err(error) => reply(Reply::Failed(error.to_string())),
@@ -220,7 +200,7 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
         Request::Render(job) => {
             if let Some(engine) = engine {
                 let start = Instant::now();
-                match engine.render(&job.camera, job.width, job.height, &|| {}) {
+                match engine.render(&job.camera, job.width, job.height, &|_| {}) {
                     Ok(picture) => reply(Reply::Picture {
                         job,
                         picture,
@@ -232,20 +212,21 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
                 if !notes.is_empty() {
                     notes.into_iter().for_each(|n| reply(Reply::Note(n)));
                     reply(Reply::Ready {
-                        backend: engine.description(),
+                        backend: engine.active().to_string(),
                     });
                 }
             }
         }
         Request::Save { job, write } => {
             let Some(engine) = engine else {
-                reply(Reply::Saved(Err("no picture to save yet".into())));
+                reply(Reply::Saved(Err("cannot save the view: the scene is not ready".into())));
                 return;
             };
-            engine.wait_trees();
             let saved = engine
-                .render(&job.camera, job.width, job.height, &|| {})
-                .map_err(|e| e.to_string())
+                .finish_trees()
+                .map_err(EngineError::from)
+                .and_then(|()| engine.render(&job.camera, job.width, job.height, &|_| {}))
+                .map_err(|e| format!("cannot save the view: {e}"))
                 .and_then(|picture| write(&picture));
             reply(Reply::Saved(saved));
         }

@@ -3,6 +3,7 @@
 #![allow(dead_code)] // each test crate uses its own part of this module
 
 pub mod rng;
+pub mod viewer;
 
 use std::path::{Path, PathBuf};
 

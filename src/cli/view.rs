@@ -1,0 +1,82 @@
+//! `imp4 view SCENE [--width W] [--height H] [--backend gpu|cpu|auto]`:
+//! checks the scene, then opens the viewer's window on it.
+//!
+//! In: the flags. Out: an exit code: 0 when the user quits, 2 for a bad
+//! flag, an unreadable file or no window, 1 when the scene has errors
+//! (printed as `imp4 check` prints them). Errors found after the window is
+//! open never close it (the session shows them).
+
+use std::path::PathBuf;
+
+use clap::Args;
+use winit::event_loop::EventLoop;
+
+use super::render::MAX_SIZE;
+use super::{EXIT_ERRORS, EXIT_USAGE};
+use crate::render::Backend;
+use crate::view::session::{load, Session};
+use crate::view::window::{self, Wake};
+use crate::view::worker::Worker;
+
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    /// The scene file to view.
+    pub scene: PathBuf,
+    /// Picture width in pixels, instead of the scene's.
+    #[arg(long, value_name = "W")]
+    pub width: Option<u32>,
+    /// Picture height in pixels, instead of the scene's.
+    #[arg(long, value_name = "H")]
+    pub height: Option<u32>,
+    #[arg(long, value_enum, default_value = "auto")]
+    pub backend: Backend,
+}
+
+pub fn view_command(args: &ViewArgs) -> u8 {
+    let size = |flag: &str, value: Option<u32>| match value {
+        Some(v) if !(1..=MAX_SIZE).contains(&v) => {
+            Err(format!("--{flag} {v}: must be in 1..={MAX_SIZE}"))
+        }
+        _ => Ok(value),
+    };
+    let sizes = size("width", args.width).and_then(|w| Ok((w, size("height", args.height)?)));
+    let (width, height) = match sizes {
+        Ok(sizes) => sizes,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return EXIT_USAGE;
+        }
+    };
+    let loaded = match load(&args.scene) {
+        Ok(loaded) => loaded,
+        Err((report, _)) => {
+            eprint!("{report}");
+            let unreadable = report.starts_with("error: cannot read");
+            return if unreadable { EXIT_USAGE } else { EXIT_ERRORS };
+        }
+    };
+    let event_loop = match EventLoop::<Wake>::with_user_event().build() {
+        Ok(event_loop) => event_loop,
+        Err(error) => {
+            eprintln!("error: cannot open a window: {error}\nnote: imp4 view needs a display (X11 or Wayland)");
+            return EXIT_USAGE;
+        }
+    };
+    let proxy = event_loop.create_proxy();
+    let worker = Worker::start(args.backend, move || {
+        let _ = proxy.send_event(Wake::Render);
+    });
+    let size = [
+        width.unwrap_or(loaded.scene.render.width),
+        height.unwrap_or(loaded.scene.render.height),
+    ];
+    let files = loaded.files.clone();
+    let session = Session::new(args.scene.clone(), loaded, worker);
+    match window::run(event_loop, session, files, size) {
+        Ok(()) => 0,
+        Err(message) => {
+            eprintln!("error: {message}");
+            EXIT_USAGE
+        }
+    }
+}

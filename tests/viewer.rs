@@ -1,0 +1,304 @@
+//! `imp4 view` in a real window: an X server (Xvfb), a Vulkan driver
+//! (lavapipe without a GPU), input from xdotool and screenshots from
+//! ImageMagick's `import`. The tests skip loudly when any of them is
+//! missing, unless IMP4_REQUIRE_GPU=1 (CI sets it).
+//!
+//! The scene is a ball off the axis: its centre (1.2, 0, 0, 0) is on the
+//! right of the picture. A quarter-turn orbit (left drag to the right)
+//! brings the eye round to -x, so the ball is straight ahead; a
+//! quarter-turn 4D turn (right drag) makes over' = -e_x, so the slice is
+//! x = 0 and misses the ball.
+
+mod common;
+
+use std::io::{BufRead, BufReader, Read};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc::{self, Receiver};
+use std::time::{Duration, Instant};
+
+use common::viewer::{Display, Screenshot};
+
+const BALL: &str = "// A ball off the axis, for the viewer tests.
+surface ball {
+    f(x, y, z, w) = (x - 1.2)^2 + y^2 + z^2 + w^2 - 0.25;
+    domain = box(-2, 2);
+    material = phong { color = rgb(1, 0.8, 0.2); ka = 0.6; kd = 0.6; ks = 0; shininess = 1; };
+}
+camera { from = (0, 0, 0, 5); to = (0, 0, 0, 0); up = (0, 1, 0, 0); over = (0, 0, 1, 0); fov = 40deg; }
+light point { position = (0, 0, 0, 5); color = rgb(1, 1, 1); }
+render { width = 320; height = 240; background = rgb(0, 0, 0); samples = 64; tree_depth = 4; }
+";
+
+/// A quarter turn at the viewer's 0.01 radians a point.
+const QUARTER_TURN_POINTS: i32 = 157;
+
+/// The running viewer, its output lines, and its window.
+struct Viewer {
+    child: Child,
+    stdout: Receiver<String>,
+    stderr: Receiver<String>,
+    window: String,
+    display: String,
+}
+
+impl Viewer {
+    fn start(display: &Display, scene: &Path) -> Viewer {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_imp4"))
+            .args(["view", "--backend", "gpu"])
+            .arg(scene)
+            .env("DISPLAY", display.name())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("imp4 view starts");
+        let stdout = lines(child.stdout.take().unwrap());
+        let stderr = lines(child.stderr.take().unwrap());
+        let name = scene.file_name().unwrap().to_string_lossy().into_owned();
+        let window = display
+            .find_window(&name, Duration::from_secs(60))
+            .unwrap_or_else(|| panic!("no window named {name} appeared"));
+        Viewer {
+            child,
+            stdout,
+            stderr,
+            window,
+            display: display.name().to_string(),
+        }
+    }
+
+    fn xdotool(&self, args: &[&str]) {
+        let status = Command::new("xdotool")
+            .args(args)
+            .env("DISPLAY", &self.display)
+            .status()
+            .expect("xdotool runs");
+        assert!(status.success(), "xdotool {args:?}");
+    }
+
+    /// Presses `key` in the viewer's window. Through XTEST, as a real
+    /// keyboard would: winit ignores the synthetic events of `--window`.
+    fn key(&self, key: &str) {
+        self.xdotool(&["windowfocus", "--sync", &self.window]);
+        self.xdotool(&["key", key]);
+    }
+
+    /// Drags with `button` (1 left, 3 right) from the picture's middle by
+    /// `dx` points, in small steps as a hand would.
+    fn drag(&self, button: &str, dx: i32) {
+        let (x, y) = (160, 120);
+        self.xdotool(&["mousemove", "--window", &self.window, &x.to_string(), &y.to_string()]);
+        self.xdotool(&["mousedown", button]);
+        let steps = 20;
+        for step in 1..=steps {
+            let at = x + dx * step / steps;
+            self.xdotool(&["mousemove", "--window", &self.window, &at.to_string(), &y.to_string()]);
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        self.xdotool(&["mouseup", button]);
+    }
+
+    /// Takes screenshots until one satisfies `wanted` (what a user would
+    /// wait for), failing after a minute with the last one's measure.
+    fn until(&self, what: &str, wanted: impl Fn(usize, f64) -> bool) -> (usize, f64) {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            let measured = ball(&Screenshot::take(&self.display, &self.window));
+            if wanted(measured.0, measured.1) {
+                return measured;
+            }
+            assert!(
+                Instant::now() < deadline,
+                "{what}: the ball is {} pixels at {:.3} of the width",
+                measured.0,
+                measured.1
+            );
+            std::thread::sleep(Duration::from_millis(300));
+        }
+    }
+
+    /// Waits for a line on `stream` that satisfies `wanted`.
+    fn wait_line(stream: &Receiver<String>, wanted: impl Fn(&str) -> bool, what: &str) -> String {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match stream.recv_timeout(left) {
+                Ok(line) if wanted(&line) => return line,
+                Ok(_) => {}
+                Err(_) => panic!("no line: {what}"),
+            }
+        }
+    }
+
+    fn quit(mut self, key: &str) {
+        self.key(key);
+        let deadline = Instant::now() + Duration::from_secs(30);
+        loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                assert!(status.success(), "the viewer exits with 0 on {key}: {status}");
+                return;
+            }
+            assert!(Instant::now() < deadline, "the viewer did not quit on {key}");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+}
+
+impl Drop for Viewer {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn lines(stream: impl Read + Send + 'static) -> Receiver<String> {
+    let (send, receive) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stream).lines().map_while(Result::ok) {
+            if send.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    receive
+}
+
+/// The ball's pixels in the picture area: how many, and their mean column
+/// as a fraction of the picture's width. The gizmo's corner (top left) is
+/// left out.
+fn ball(shot: &Screenshot) -> (usize, f64) {
+    let (width, height) = (320, 240);
+    let mut count = 0;
+    let mut sum = 0.0;
+    for y in 0..height.min(shot.height) {
+        for x in 0..width.min(shot.width) {
+            if x < 110 && y < 110 {
+                continue;
+            }
+            let [r, g, b] = shot.pixel(x, y);
+            if u32::from(r) + u32::from(g) > 300 && b < 150 {
+                count += 1;
+                sum += f64::from(x);
+            }
+        }
+    }
+    (count, sum / count.max(1) as f64 / f64::from(width))
+}
+
+fn scene_folder() -> tempfile::TempDir {
+    let folder = tempfile::tempdir().unwrap();
+    std::fs::write(folder.path().join("ball.imp4"), BALL).unwrap();
+    folder
+}
+
+#[test]
+fn drags_turn_as_the_contract_says_and_keys_reset_and_quit() {
+    let Some(display) = Display::start() else {
+        return;
+    };
+    let folder = scene_folder();
+    let viewer = Viewer::start(&display, &folder.path().join("ball.imp4"));
+    let on_the_right = |count: usize, column: f64| count > 200 && column > 0.65;
+    viewer.until("the ball starts on the right", on_the_right);
+
+    viewer.drag("1", QUARTER_TURN_POINTS);
+    viewer.until("a quarter orbit brings the ball to the middle", |count, column| {
+        count > 200 && (column - 0.5).abs() < 0.12
+    });
+
+    viewer.key("r");
+    viewer.until("R resets the camera", on_the_right);
+
+    viewer.drag("3", QUARTER_TURN_POINTS);
+    viewer.until("a quarter 4D turn slices past the ball", |count, _| count < 20);
+
+    viewer.key("Home");
+    viewer.until("Home resets the camera", on_the_right);
+    viewer.quit("Escape");
+}
+
+#[test]
+fn a_saved_view_is_reproduced_by_imp4c() {
+    let Some(display) = Display::start() else {
+        return;
+    };
+    let folder = scene_folder();
+    let scene = folder.path().join("ball.imp4");
+    let viewer = Viewer::start(&display, &scene);
+    let (_, start) = viewer.until("the ball shows", |count, _| count > 200);
+    viewer.drag("1", 60);
+    viewer.until("the ball turns", |count, column| count > 200 && column < start - 0.03);
+    viewer.key("F12");
+    let line = Viewer::wait_line(&viewer.stdout, |l| l.starts_with("saved "), "saved ...");
+    let png = folder.path().join("ball-view-001.png");
+    let saved = folder.path().join("ball-view-001.imp4");
+    assert_eq!(line, format!("saved {} {}", png.display(), saved.display()));
+    let reproduced = folder.path().join("x.png");
+    let status = Command::new(env!("CARGO_BIN_EXE_imp4c"))
+        .arg(&saved)
+        .args(["--backend", "gpu", "-o"])
+        .arg(&reproduced)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let (a, b) = (common::viewer::read_png(&png), common::viewer::read_png(&reproduced));
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let close = a.pixels_within(&b, 2);
+    assert!(close >= 0.99, "{:.4} of the pixels agree", close);
+
+    viewer.key("F12");
+    let line = Viewer::wait_line(&viewer.stdout, |l| l.starts_with("saved "), "second save");
+    assert!(line.contains("ball-view-002.png"), "{line}");
+    viewer.quit("q");
+}
+
+#[test]
+fn edits_reload_errors_keep_the_window_and_a_fix_recovers() {
+    let Some(display) = Display::start() else {
+        return;
+    };
+    let folder = scene_folder();
+    let scene = folder.path().join("ball.imp4");
+    let mut viewer = Viewer::start(&display, &scene);
+    let (before, _) = viewer.until("the ball shows", |count, _| count > 200);
+
+    // An editor that writes a new file and renames it over the old one.
+    let bigger = BALL.replace("- 0.25;", "- 0.64;");
+    let temporary = folder.path().join(".ball.imp4.swp");
+    std::fs::write(&temporary, &bigger).unwrap();
+    std::fs::rename(&temporary, &scene).unwrap();
+    Viewer::wait_line(&viewer.stderr, |l| l.starts_with("note: reloaded"), "reload");
+    let bigger_ball = |count: usize, _| count > before * 2;
+    let (after, _) = viewer.until("the bigger ball shows", bigger_ball);
+
+    // An editor that truncates and writes in place, with a typo.
+    std::fs::write(&scene, bigger.replace("ks = 0;", "ks = zero;")).unwrap();
+    let expected = check_output(&scene);
+    let first_line = expected.lines().next().unwrap().to_string();
+    Viewer::wait_line(&viewer.stderr, |l| l == first_line, "the diagnostics on stderr");
+    std::thread::sleep(Duration::from_millis(500));
+    // The diagnostics cover the picture's bottom; the ball's top half shows.
+    viewer.until("the last good picture stays up", |count, _| count > before);
+    assert!(viewer.child_alive(), "errors never close the window");
+
+    std::fs::write(&scene, BALL).unwrap();
+    Viewer::wait_line(&viewer.stderr, |l| l.starts_with("note: reloaded"), "recovery");
+    viewer.until("the fix shows", |count, _| count > 200 && count < after);
+    viewer.quit("q");
+}
+
+/// What `imp4 check` prints for `scene`.
+fn check_output(scene: &Path) -> String {
+    let output = Command::new(env!("CARGO_BIN_EXE_imp4"))
+        .arg("check")
+        .arg(scene)
+        .output()
+        .unwrap();
+    String::from_utf8(output.stdout).unwrap()
+}
+
+impl Viewer {
+    fn child_alive(&mut self) -> bool {
+        self.child.try_wait().unwrap().is_none()
+    }
+}

@@ -7,7 +7,7 @@
 //! imports together are at most [`MAX_SOURCE_BYTES`], however many files
 //! it imports.
 
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 use std::fs::{File, Metadata, OpenOptions};
 use std::io::{self, Read};
 use std::path::{Path, PathBuf};
@@ -112,6 +112,8 @@ pub struct Loaded {
     /// In load order: every file after the files it imports, the root last.
     pub modules: Vec<LoadedModule>,
     pub problems: Vec<Problem>,
+    /// [`super::Checked::files`].
+    pub files: Vec<PathBuf>,
 }
 
 /// Where a file came from: identifies it, so each is loaded once.
@@ -130,6 +132,9 @@ struct Loader<'s> {
     done: HashMap<Origin, FileId>,
     /// The files whose imports are being loaded, outermost first.
     open: Vec<(Origin, String)>,
+    /// The paths read or tried, each once (a missing file may be imported
+    /// many times, and is tried each time).
+    files: BTreeSet<PathBuf>,
 }
 
 pub fn load(sources: &mut Sources, name: &str, path: Option<&Path>, bytes: &[u8]) -> Loaded {
@@ -139,9 +144,14 @@ pub fn load(sources: &mut Sources, name: &str, path: Option<&Path>, bytes: &[u8]
         problems: Vec::new(),
         done: HashMap::new(),
         open: Vec::new(),
+        files: BTreeSet::new(),
     };
     let origin = match path {
-        Some(path) => Origin::Path(canonical(path)),
+        Some(path) => {
+            let path = canonical(path);
+            loader.files.insert(path.clone());
+            Origin::Path(path)
+        }
         None => Origin::Text,
     };
     loader.file(
@@ -154,11 +164,24 @@ pub fn load(sources: &mut Sources, name: &str, path: Option<&Path>, bytes: &[u8]
     Loaded {
         modules: loader.modules,
         problems: loader.problems,
+        files: loader.files.into_iter().collect(),
     }
 }
 
+/// The path that identifies a file: canonical; for a missing file, its
+/// folder's canonical path and its name, or failing that its absolute
+/// path, so that [`Loaded::files`] names it whatever the current folder.
 fn canonical(path: &Path) -> PathBuf {
-    path.canonicalize().unwrap_or_else(|_| path.to_path_buf())
+    if let Ok(path) = path.canonicalize() {
+        return path;
+    }
+    let in_folder = path
+        .parent()
+        .zip(path.file_name())
+        .and_then(|(folder, name)| Some(folder.canonicalize().ok()?.join(name)));
+    in_folder
+        .or_else(|| std::path::absolute(path).ok())
+        .unwrap_or_else(|| path.to_path_buf())
 }
 
 impl Loader<'_> {
@@ -273,6 +296,7 @@ impl Loader<'_> {
                 );
             }
             Origin::Path(path) => {
+                self.files.insert(path.clone());
                 let left = MAX_SOURCE_BYTES.saturating_sub(self.sources.bytes() as u64);
                 match read_at_most(path, left.min(MAX_FILE_BYTES)) {
                     Ok(bytes) => {

@@ -26,7 +26,7 @@ mod value;
 
 use std::cell::Cell;
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 pub use error::{Allowed, Arity, CameraDefect, CheckError, FileKind, Unreadable};
 pub use eval::{is_builtin, PLANE_NAMES};
@@ -92,6 +92,14 @@ pub struct Checked {
     /// Present when no problem is an error, unless the file is a library
     /// (definitions and no scene items), which checks clean but draws nothing.
     pub scene: Option<Scene>,
+    /// Every file the check read or tried to read, sorted, each once: the
+    /// root file (unless checked as text) and each import of a path,
+    /// including those that failed to load (a missing file, say), so that
+    /// a viewer that watches them sees the fix. Canonical paths (for a
+    /// missing file, its folder's), absolute where even the folder is
+    /// missing. The embedded standard library has no paths; imports past
+    /// [`MAX_IMPORT_DEPTH`] are not tried, so not named.
+    pub files: Vec<PathBuf>,
 }
 
 impl Checked {
@@ -138,6 +146,7 @@ fn check_on_this_thread(name: &str, path: Option<&Path>, bytes: &[u8]) -> Checke
         sources,
         problems,
         scene,
+        files: loaded.files,
     }
 }
 

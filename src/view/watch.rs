@@ -117,7 +117,9 @@ impl SceneWatcher {
     /// Watches `files` instead of the files watched so far. Call it after
     /// every reload, also one that failed (with the files of the last check
     /// that read the scene, when this one could not): that is when folders
-    /// that appeared or were replaced since are watched anew.
+    /// that appeared or were replaced since are watched anew. A folder
+    /// watched before and still needed keeps its watch throughout, so a
+    /// save made during the re-check is still reported.
     ///
     /// Every folder that can be watched is; the error names the first
     /// that could not (the system's limit on watches, say).

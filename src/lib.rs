@@ -20,6 +20,7 @@
 //!   the GPU backend's WGSL ray-cast shader, validated by naga
 //!   (`imp4c --emit wgsl`).
 //! - [`cli`]: the `imp4` and `imp4c` commands.
+//! - [`view`]: `imp4 view`, the interactive viewer, and saving its view.
 //!
 //! The method is explained in `METHOD.md` (interval arithmetic, the 16-tree,
 //! ray casting and Phong lighting in R^4); the language in `docs/language.md`.
@@ -37,5 +38,6 @@ pub mod span;
 pub mod stdlib;
 pub mod syntax;
 pub mod tree16;
+pub mod view;
 
 pub use codegen::build;

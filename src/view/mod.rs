@@ -14,3 +14,4 @@ pub mod turn;
 pub mod controls;
 pub mod gizmo;
 pub mod watch;
+pub mod save;

@@ -12,6 +12,9 @@ use std::process::{Command, Stdio};
 use imp4::render::gpu::GpuRenderer;
 use imp4::render::{Overrides, Picture, Renderer};
 
+#[cfg(target_os = "linux")]
+use common::rss;
+
 /// The peak RSS of `imp4c ARGS`, in bytes, and whether it succeeded.
 #[cfg(target_os = "linux")]
 #[allow(clippy::zombie_processes)] // reaped by wait4, which std cannot see
@@ -107,18 +110,6 @@ fn a_picture_is_16_bytes_a_pixel() {
     assert_eq!(Picture::BYTES_PER_PIXEL, 16);
     let picture = Picture::new(3, 2, glam::DVec3::ONE);
     assert_eq!(picture.color.len() * 12 + picture.depth.len() * 4, 6 * 16);
-}
-
-/// This process's resident set, in bytes.
-#[cfg(target_os = "linux")]
-fn rss() -> u64 {
-    let status = std::fs::read_to_string("/proc/self/status").unwrap();
-    let line = status
-        .lines()
-        .find(|l| l.starts_with("VmRSS:"))
-        .expect("VmRSS in /proc/self/status");
-    let kb: u64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
-    kb * 1024
 }
 
 /// 2000 one-tile frames on one `GpuRenderer`, each a dispatch of its own:

@@ -1,5 +1,10 @@
 //! Rendering: the rules every backend follows; the CPU backend ([`cpu`],
-//! the reference) and the GPU backend ([`gpu`], the same rules in WGSL).
+//! the reference) and the GPU backend ([`gpu`], the same rules in WGSL);
+//! and the [`Engine`] ([`engine`]) that every front end renders with: it
+//! owns both backends for one scene, picks between them (`--backend cpu |
+//! gpu | auto`, and falling back from the GPU to the CPU), renders any
+//! camera and size without rebuilding anything, and rebuilds the trees of
+//! new params in the background, drawing with plain trees meanwhile.
 //!
 //! In: a checked [`Scene`], param values and [`Overrides`] from the command
 //! line. Out: a [`Picture`] (linear colours and depths, row 0 at the top,
@@ -36,7 +41,8 @@
 //!   start is at or beyond the nearest hit so far ends the surface). Plain
 //!   sampling (`tree_depth = 0`) is the root as the one leaf over the
 //!   span. So every tree depth finds the same first sign change as plain
-//!   sampling, and the same root.
+//!   sampling, and the same root: which is why the engine may draw with
+//!   plain trees while the full ones are built.
 //! - A sign change between t_a and t_b brackets a root; at most `bisection`
 //!   halvings refine it and the bracket's midpoint is the hit ([`bisect`]).
 //!   Before each halving, the bracket stops being refined once its length
@@ -52,9 +58,12 @@
 
 pub mod camera;
 pub mod cpu;
+pub mod engine;
 mod field;
 pub mod gpu;
 pub mod image;
+
+use std::sync::Arc;
 
 use glam::{DMat4, DVec3, DVec4, Vec3};
 
@@ -62,6 +71,7 @@ use crate::ir::{Camera, Color, Domain, Light, Material, RenderSettings, Scene};
 use crate::tree16::{Tree16, TreeError};
 
 pub use camera::{Frame, Ray, View};
+pub use engine::{Backend, Engine};
 
 /// Width of the silhouette band, as a bound on |n . dir|: a fixed angular
 /// band (grazing within about 14 degrees), so its width in pixels scales
@@ -176,10 +186,10 @@ pub struct Overrides {
 /// param values. New params rebuild the trees ([`Renderer::set_params`]);
 /// a new camera or size needs nothing rebuilt ([`Renderer::set_view`]).
 pub struct Renderer {
-    fields: Vec<field::CompiledField>,
+    fields: Fields,
     params: Vec<f64>,
     prepared: Prepared,
-    /// Counts tree builds, so that a GPU backend knows when to upload them.
+    /// Counts tree installs, so that a GPU backend knows when to upload them.
     tree_generation: u64,
 }
 
@@ -194,11 +204,14 @@ impl Renderer {
         settings.height = overrides.height.unwrap_or(settings.height);
         settings.tree_depth = overrides.tree_depth.unwrap_or(settings.tree_depth);
         settings.samples = overrides.samples.unwrap_or(settings.samples);
-        let fields = scene
-            .surfaces
-            .iter()
-            .map(|s| field::CompiledField::new(&s.field))
-            .collect();
+        let fields = Fields {
+            compiled: scene
+                .surfaces
+                .iter()
+                .map(|s| field::CompiledField::new(&s.field))
+                .collect(),
+            domains: scene.surfaces.iter().map(|s| s.domain).collect(),
+        };
         let mut renderer = Renderer {
             fields,
             params: Vec::new(),
@@ -224,15 +237,23 @@ impl Renderer {
         Ok(renderer)
     }
 
-    /// Rebuilds every surface's 16-tree for new param values.
+    /// Rebuilds every surface's 16-tree for new param values, to the
+    /// settings' `tree_depth`.
     pub fn set_params(&mut self, params: Vec<f64>) -> Result<(), TreeError> {
         let depth = self.prepared.settings.tree_depth;
-        for (surface, field) in self.prepared.surfaces.iter_mut().zip(&self.fields) {
-            surface.tree = Tree16::build(&surface.domain, depth, || field.box_oracle(&params))?;
+        let trees = self.fields.build_trees(&params, depth, &|| false)?;
+        self.install_trees(params, trees);
+        Ok(())
+    }
+
+    /// Installs trees built for `params` (one per surface, in order), of
+    /// any depth: by the rules above every depth draws the same picture.
+    fn install_trees(&mut self, params: Vec<f64>, trees: Vec<Tree16>) {
+        for (surface, tree) in self.prepared.surfaces.iter_mut().zip(trees) {
+            surface.tree = tree;
         }
         self.params = params;
         self.tree_generation += 1;
-        Ok(())
     }
 
     /// The param values the trees were built for.
@@ -268,12 +289,44 @@ impl Renderer {
             &self.prepared,
             || {
                 self.fields
+                    .compiled
                     .iter()
                     .map(|f| f.point_evaluator(&self.params))
                     .collect()
             },
             progress,
         )
+    }
+}
+
+/// The surfaces' compiled fields and domains: all a tree build reads, in
+/// shared storage so that the engine's build thread reads the same tapes.
+#[derive(Clone)]
+struct Fields {
+    compiled: Arc<[field::CompiledField]>,
+    domains: Arc<[Domain]>,
+}
+
+impl Fields {
+    /// Every surface's 16-tree for `params`. Once `cancelled` says so, the
+    /// oracle discards every box, so that an unwanted build ends at once
+    /// (with trees to throw away).
+    fn build_trees(
+        &self,
+        params: &[f64],
+        depth: u32,
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Vec<Tree16>, TreeError> {
+        self.compiled
+            .iter()
+            .zip(self.domains.iter())
+            .map(|(field, domain)| {
+                Tree16::build(domain, depth, || {
+                    let mut oracle = field.box_oracle(params);
+                    move |lo, hi| !cancelled() && oracle(lo, hi)
+                })
+            })
+            .collect()
     }
 }
 

@@ -64,6 +64,18 @@ pub fn gpu_or_skip() -> Option<Gpu> {
     }
 }
 
+/// This process's resident set, in bytes.
+#[cfg(target_os = "linux")]
+pub fn rss() -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap();
+    let line = status
+        .lines()
+        .find(|l| l.starts_with("VmRSS:"))
+        .expect("VmRSS in /proc/self/status");
+    let kb: u64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
+    kb * 1024
+}
+
 /// Which renderer a test runs on.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum Backend {

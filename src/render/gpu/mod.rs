@@ -376,6 +376,11 @@ impl GpuRenderer {
         &self.times
     }
 
+    /// The adapter it renders on ([`Gpu::adapter`]).
+    pub fn adapter(&self) -> String {
+        self.gpu.adapter()
+    }
+
     /// Renders the renderer's current view, params and trees.
     pub fn render(
         &mut self,

@@ -1,0 +1,337 @@
+//! The engine every front end renders with (`imp4::render::Engine`): the
+//! CPU picture is `Renderer::render_cpu`'s bit for bit; plain trees
+//! installed at once by `set_params` draw the full trees' picture; a newer
+//! request cancels a stale build, whose trees are never installed; and a
+//! render, a camera change or a samples change rebuilds nothing. The GPU
+//! tests say SKIPPED and pass without an adapter, unless
+//! `IMP4_REQUIRE_GPU=1`.
+
+mod common;
+
+use imp4::ir::Scene;
+use imp4::render::engine::{Active, Progress};
+use imp4::render::image::pixels_within;
+use imp4::render::{Backend, Engine, Overrides, Picture, Renderer};
+
+use common::{check_relative, gpu_or_skip};
+
+fn load(relative: &str) -> Scene {
+    check_relative(relative)
+        .scene
+        .unwrap_or_else(|| panic!("{relative} checks"))
+}
+
+fn size(width: u32, height: u32, tree_depth: u32) -> Overrides {
+    Overrides {
+        width: Some(width),
+        height: Some(height),
+        tree_depth: Some(tree_depth),
+        samples: None,
+    }
+}
+
+/// The engine's picture from the scene's camera at the settings' size.
+fn render(engine: &mut Engine, scene: &Scene) -> Picture {
+    let settings = engine.renderer().prepared().settings;
+    engine
+        .render(
+            &scene.camera,
+            settings.width,
+            settings.height,
+            &|_: Progress| (),
+        )
+        .expect("the engine renders")
+}
+
+/// Fails, without printing both pictures, unless they are the same bit for bit.
+#[track_caller]
+fn assert_same(what: &str, a: &Picture, b: &Picture) {
+    assert_eq!((a.width, a.height), (b.width, b.height), "{what}");
+    let bits = |p: &Picture, i: usize| {
+        (
+            p.color[i].to_array().map(f32::to_bits),
+            p.depth[i].to_bits(),
+        )
+    };
+    let differ = (0..a.color.len())
+        .filter(|&i| bits(a, i) != bits(b, i))
+        .count();
+    assert!(differ == 0, "{what}: {differ} pixels differ");
+}
+
+/// The tiger's params with its tube radius r scaled.
+fn tiger_params(scene: &Scene, scale: f64) -> Vec<f64> {
+    let mut params = scene.default_params();
+    params[scene.param_id("r").expect("the tiger has r").index()] *= scale;
+    params
+}
+
+fn depths(engine: &Engine) -> Vec<u32> {
+    engine
+        .renderer()
+        .surfaces()
+        .iter()
+        .map(|s| s.tree.depth)
+        .collect()
+}
+
+#[test]
+fn the_cpu_engine_draws_render_cpu_s_picture() {
+    for example in [
+        "examples/hypersphere.imp4",
+        "examples/tiger.imp4",
+        "examples/duocylinder.imp4",
+    ] {
+        let scene = load(example);
+        let overrides = size(40, 30, scene.render.tree_depth.min(4));
+        let mut engine =
+            Engine::new(&scene, scene.default_params(), overrides, Backend::Cpu).unwrap();
+        let renderer = Renderer::new(&scene, scene.default_params(), overrides).unwrap();
+        assert_same(
+            example,
+            &render(&mut engine, &scene),
+            &renderer.render_cpu(&|| ()).0,
+        );
+        assert!(engine.take_notes().is_empty());
+        assert!(matches!(engine.active(), Active::Cpu { threads } if threads >= 1));
+        assert!(engine.cpu_stats().is_some_and(|s| s.rays == 40 * 30));
+    }
+}
+
+#[test]
+fn plain_trees_after_set_params_draw_the_full_trees_picture() {
+    let scene = load("examples/tiger.imp4");
+    let mut engine = Engine::new(
+        &scene,
+        scene.default_params(),
+        size(40, 30, 5),
+        Backend::Cpu,
+    )
+    .unwrap();
+    let params = tiger_params(&scene, 0.7);
+    engine.set_params(params.clone());
+    assert!(engine.trees_pending());
+    assert_eq!(depths(&engine), [0, 0]);
+    assert_eq!(engine.renderer().params(), params);
+    let plain = render(&mut engine, &scene);
+    engine.finish_trees().unwrap();
+    assert!(!engine.trees_pending());
+    assert_eq!(depths(&engine), [5, 5]);
+    let full = render(&mut engine, &scene);
+    assert_same("plain against full trees", &plain, &full);
+    let fresh = Renderer::new(&scene, params, size(40, 30, 5)).unwrap();
+    assert_same("a fresh renderer", &full, &fresh.render_cpu(&|| ()).0);
+    let mut default = Engine::new(
+        &scene,
+        scene.default_params(),
+        size(40, 30, 5),
+        Backend::Cpu,
+    )
+    .unwrap();
+    assert!(
+        full != render(&mut default, &scene),
+        "r changed the picture"
+    );
+}
+
+#[test]
+fn a_newer_request_cancels_the_stale_build() {
+    let scene = load("examples/tiger.imp4");
+    let mut engine = Engine::new(
+        &scene,
+        scene.default_params(),
+        size(24, 18, 5),
+        Backend::Cpu,
+    )
+    .unwrap();
+    let (a, b) = (tiger_params(&scene, 0.5), tiger_params(&scene, 1.5));
+    let before = engine.renderer().tree_generation();
+    engine.set_params(a);
+    engine.set_params(b.clone());
+    // Poll as the viewer does: A's build never gets installed, B's does.
+    while !engine.poll_trees() {
+        assert!(engine.trees_pending(), "B's trees were lost");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(!engine.trees_pending());
+    assert!(!engine.poll_trees(), "nothing more to install");
+    // A's plain trees, B's plain trees, B's full trees: nothing else.
+    assert_eq!(engine.renderer().tree_generation(), before + 3);
+    assert_eq!(engine.renderer().params(), b);
+    let expected = Renderer::new(&scene, b.clone(), size(24, 18, 5)).unwrap();
+    for (installed, built) in engine.renderer().surfaces().iter().zip(expected.surfaces()) {
+        assert_eq!(installed.tree.cells, built.tree.cells);
+    }
+
+    // Many requests in a row, as a dragged slider makes: only the last counts.
+    for k in 0..50 {
+        engine.set_params(tiger_params(&scene, 0.5 + 0.01 * f64::from(k)));
+    }
+    engine.set_params_blocking(b.clone()).unwrap();
+    assert!(!engine.trees_pending() && !engine.poll_trees());
+    assert_eq!(depths(&engine), [5, 5]);
+    assert_same(
+        "after many requests",
+        &render(&mut engine, &scene),
+        &expected.render_cpu(&|| ()).0,
+    );
+}
+
+#[test]
+fn a_render_a_camera_or_samples_change_rebuilds_nothing() {
+    let scene = load("examples/hypersphere.imp4");
+    let mut engine = Engine::new(
+        &scene,
+        scene.default_params(),
+        size(32, 24, 4),
+        Backend::Cpu,
+    )
+    .unwrap();
+    let generation = engine.renderer().tree_generation();
+    let tree_time = engine.tree_time();
+    let first = render(&mut engine, &scene);
+    assert_same(
+        "the same camera twice",
+        &first,
+        &render(&mut engine, &scene),
+    );
+
+    let mut camera = scene.camera;
+    camera.from *= 1.3;
+    let moved = engine.render(&camera, 50, 20, &|_: Progress| ()).unwrap();
+    assert_eq!((moved.width, moved.height), (50, 20));
+    let mut expected = Renderer::new(&scene, scene.default_params(), size(32, 24, 4)).unwrap();
+    expected.set_view(&camera, 50, 20);
+    assert_same("camera moved", &moved, &expected.render_cpu(&|| ()).0);
+
+    engine.set_samples(17);
+    let resampled = render(&mut engine, &scene);
+    assert!(resampled != first, "the samples changed the picture");
+    let mut overrides = size(32, 24, 4);
+    overrides.samples = Some(17);
+    let expected = Renderer::new(&scene, scene.default_params(), overrides).unwrap();
+    assert_same(
+        "samples changed",
+        &resampled,
+        &expected.render_cpu(&|| ()).0,
+    );
+
+    assert_eq!(engine.renderer().tree_generation(), generation);
+    assert_eq!(engine.tree_time(), tree_time);
+    assert!(!engine.trees_pending());
+}
+
+#[test]
+fn a_tree_depth_change_rebuilds_in_the_background_and_keeps_the_picture() {
+    let scene = load("examples/tiger.imp4");
+    let mut engine = Engine::new(
+        &scene,
+        scene.default_params(),
+        size(40, 30, 3),
+        Backend::Cpu,
+    )
+    .unwrap();
+    let picture = render(&mut engine, &scene);
+    let generation = engine.renderer().tree_generation();
+    engine.set_tree_depth(3);
+    assert!(!engine.trees_pending(), "the same depth rebuilds nothing");
+    engine.set_tree_depth(5);
+    // The depth-3 trees are right for the params, so they stay meanwhile.
+    assert!(engine.trees_pending());
+    assert_eq!(depths(&engine), [3, 3]);
+    engine.finish_trees().unwrap();
+    assert_eq!(depths(&engine), [5, 5]);
+    assert_same("depth 5", &render(&mut engine, &scene), &picture);
+    engine.set_tree_depth(0);
+    assert!(!engine.trees_pending());
+    assert_eq!(depths(&engine), [0, 0]);
+    assert_same("depth 0", &render(&mut engine, &scene), &picture);
+    assert_eq!(engine.renderer().tree_generation(), generation + 2);
+}
+
+#[test]
+fn progress_counts_rows_on_the_cpu() {
+    let scene = load("examples/hypersphere.imp4");
+    let mut engine =
+        Engine::new(&scene, scene.default_params(), size(8, 6, 2), Backend::Cpu).unwrap();
+    let steps = std::sync::Mutex::new(Vec::new());
+    engine
+        .render(&scene.camera, 8, 6, &|step: Progress| {
+            steps.lock().unwrap().push(step)
+        })
+        .unwrap();
+    let mut steps = steps.into_inner().unwrap();
+    steps.sort_by_key(|s| s.done);
+    let done: Vec<u64> = steps.iter().map(|s| s.done).collect();
+    assert_eq!(done, [1, 2, 3, 4, 5, 6]);
+    assert!(steps.iter().all(|s| s.total == 6));
+}
+
+// ----- the GPU --------------------------------------------------------
+
+/// The parity bar of tests/gpu.rs: 99% of pixels within 2/255.
+fn assert_close(what: &str, gpu: &Picture, cpu: &Picture) {
+    assert_eq!((gpu.width, gpu.height), (cpu.width, cpu.height), "{what}");
+    let close = pixels_within(gpu, cpu, 2);
+    assert!(
+        close * 100 >= gpu.color.len() * 99,
+        "{what}: only {close} of {} pixels within 2/255",
+        gpu.color.len()
+    );
+}
+
+/// One GPU engine follows params (plain trees, then full ones: the cells
+/// are uploaded again each time), cameras and samples, without a new
+/// pipeline, and matches the CPU engine throughout.
+#[test]
+fn the_gpu_engine_follows_params_cameras_and_samples() {
+    if gpu_or_skip().is_none() {
+        return;
+    }
+    let scene = load("examples/tiger.imp4");
+    let overrides = size(48, 36, 5);
+    let mut gpu = Engine::new(&scene, scene.default_params(), overrides, Backend::Gpu).unwrap();
+    let mut cpu = Engine::new(&scene, scene.default_params(), overrides, Backend::Cpu).unwrap();
+    assert!(
+        matches!(gpu.active(), Active::Gpu { .. }),
+        "{}",
+        gpu.active()
+    );
+    assert!(gpu.active().to_string().starts_with("GPU: "));
+    let pipeline = gpu.gpu().unwrap().times().pipeline;
+    let first = render(&mut gpu, &scene);
+    assert_close("default params", &first, &render(&mut cpu, &scene));
+    assert_same("the same frame twice", &first, &render(&mut gpu, &scene));
+
+    let params = tiger_params(&scene, 0.6);
+    gpu.set_params(params.clone());
+    cpu.set_params(params.clone());
+    let plain = render(&mut gpu, &scene);
+    assert_close("plain trees", &plain, &render(&mut cpu, &scene));
+    gpu.finish_trees().unwrap();
+    cpu.finish_trees().unwrap();
+    let full = render(&mut gpu, &scene);
+    let cpu_full = render(&mut cpu, &scene);
+    assert_close("full trees", &full, &cpu_full);
+    assert_close("plain against full trees", &plain, &full);
+    assert!(full != first, "r changed the picture");
+
+    let generation = gpu.renderer().tree_generation();
+    let mut camera = scene.camera;
+    camera.from *= 1.4;
+    let moved = gpu.render(&camera, 40, 40, &|_: Progress| ()).unwrap();
+    let cpu_moved = cpu.render(&camera, 40, 40, &|_: Progress| ()).unwrap();
+    assert_close("camera moved", &moved, &cpu_moved);
+    gpu.set_samples(40);
+    cpu.set_samples(40);
+    let resampled = gpu.render(&camera, 40, 40, &|_: Progress| ()).unwrap();
+    assert_close(
+        "samples changed",
+        &resampled,
+        &cpu.render(&camera, 40, 40, &|_: Progress| ()).unwrap(),
+    );
+    assert_eq!(gpu.renderer().tree_generation(), generation);
+    assert_eq!(gpu.gpu().unwrap().times().pipeline, pipeline);
+    assert!(matches!(gpu.active(), Active::Gpu { .. }));
+    assert!(gpu.take_notes().is_empty());
+}

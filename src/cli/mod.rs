@@ -13,11 +13,12 @@ mod eval;
 mod params;
 mod render;
 
+pub use crate::render::Backend;
 pub use check::{check_command, CheckArgs, Format};
 pub use compile::{compile_command, CompileArgs, Emit};
 pub use eval::{eval_command, EvalArgs};
 pub use params::param_values;
-pub use render::{Backend, RenderArgs, MAX_SIZE};
+pub use render::{RenderArgs, MAX_SIZE};
 
 use std::panic::{self, PanicHookInfo, UnwindSafe};
 use std::path::Path;

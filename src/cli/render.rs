@@ -7,10 +7,13 @@
 //! [`MAX_SIZE`], an unwritable output — is exit code 2 before the tree or
 //! any ray is computed.
 //!
-//! The GPU backend's failures ([`gpu_failure`]): a generated shader that
-//! naga rejects is a bug in imp4, exit code 3 whatever `--backend` says;
-//! any other is exit code 2 with `--backend gpu`, and with `auto` a note
-//! (no adapter, a tile past its time limit) or a warning, then a CPU render.
+//! The render goes through an [`Engine`], which holds the backend rules
+//! ([`crate::render::engine::fall_back`]): with `auto`, a GPU that fails
+//! to start or to render leaves a note (no adapter, a tile past its time
+//! limit) or a warning, printed on stderr once the engine is made or the
+//! render done, and the CPU renders. What stops the engine is exit code 3
+//! for a generated shader that naga rejects (a bug in imp4, whatever
+//! `--backend` says) and exit code 2 for any other error ([`failure`]).
 //!
 //! Memory: the picture, [`Picture::BYTES_PER_PIXEL`] bytes a pixel, and a
 //! working set that does not grow with the image (a tile, a row); the PNG
@@ -20,28 +23,21 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::check::{MAX_IMAGE_SIDE, MAX_SAMPLES, MAX_TREE_DEPTH};
 use crate::ir::Scene;
-use crate::render::gpu::{Gpu, GpuError, GpuRenderer};
+use crate::render::engine::{EngineError, Progress, Unit};
+use crate::render::gpu::GpuError;
 use crate::render::image::{check_writable, write_atomic, write_pfm, write_png};
-use crate::render::{Overrides, Picture, Renderer};
+use crate::render::{Backend, Engine, Overrides};
 
 use super::params::param_values;
 use super::{invalid_shader, EXIT_INTERNAL, EXIT_USAGE};
 
 /// The largest width or height, as in the language's `render` block.
 pub const MAX_SIZE: u32 = MAX_IMAGE_SIDE;
-
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Backend {
-    Cpu,
-    Gpu,
-    /// The GPU when there is an adapter, else the CPU (saying so on stderr).
-    Auto,
-}
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
@@ -101,41 +97,15 @@ impl From<String> for Failure {
     }
 }
 
-/// What the GPU backend's failure makes of a render.
-#[derive(Debug, PartialEq, Eq)]
-enum GpuFailure {
-    /// Stop with this failure.
-    Stop(Failure),
-    /// Say this on stderr, then render on the CPU.
-    FallBack(String),
-}
-
-/// What `error` means with `backend` (`Gpu` or `Auto`): a shader naga
-/// rejects stops every render as an internal error (exit code 3); with
-/// `gpu` any other error stops it (exit code 2); with `auto` the render
-/// goes on on the CPU after a note (no adapter, a tile past its time
-/// limit: the machine's limits) or a warning (the GPU refused the scene).
-fn gpu_failure(error: GpuError, backend: Backend) -> GpuFailure {
-    if let GpuError::InvalidShader(invalid) = &error {
-        return GpuFailure::Stop(Failure {
+/// The report and exit code of what stopped the engine: a shader naga
+/// rejects is an internal error (exit code 3), anything else exit code 2.
+fn failure(error: EngineError) -> Failure {
+    match error {
+        EngineError::Gpu(GpuError::InvalidShader(invalid)) => Failure {
             code: EXIT_INTERNAL,
-            message: invalid_shader(invalid),
-        });
-    }
-    match (backend, &error) {
-        (Backend::Auto, GpuError::NoAdapter) => {
-            GpuFailure::FallBack("note: no GPU adapter found; rendering on the CPU".to_string())
-        }
-        (Backend::Auto, GpuError::Timeout { .. }) => {
-            GpuFailure::FallBack(format!("note: {error}\nnote: rendering on the CPU instead"))
-        }
-        (Backend::Auto, _) => GpuFailure::FallBack(format!(
-            "warning: {error}\nnote: rendering on the CPU instead"
-        )),
-        _ => GpuFailure::Stop(Failure {
-            code: EXIT_USAGE,
-            message: format!("error: {error}"),
-        }),
+            message: invalid_shader(&invalid),
+        },
+        error => Failure::from(error.to_string()),
     }
 }
 
@@ -151,11 +121,17 @@ fn run(args: &RenderArgs, scene: &Scene, scene_path: &Path) -> Result<(), Failur
     }
 
     let start = Instant::now();
-    let spinner = progress_bar(None, "building the 16-trees");
-    let renderer = Renderer::new(scene, params, overrides).map_err(|e| e.to_string())?;
+    let spinner = progress_bar(
+        None,
+        match args.backend {
+            Backend::Cpu => "building the 16-trees",
+            Backend::Gpu | Backend::Auto => "building the 16-trees and the GPU pipeline",
+        },
+    );
+    let mut engine = Engine::new(scene, params, overrides, args.backend).map_err(failure)?;
     spinner.finish_and_clear();
     if args.verbose {
-        for (surface, prepared) in scene.surfaces.iter().zip(renderer.surfaces()) {
+        for (surface, prepared) in scene.surfaces.iter().zip(engine.renderer().surfaces()) {
             let stats = &prepared.tree.stats;
             eprintln!(
                 "16-tree {}: depth {}, {} cells visited, kept per level {:?}, built in {:.3?}",
@@ -163,20 +139,48 @@ fn run(args: &RenderArgs, scene: &Scene, scene_path: &Path) -> Result<(), Failur
             );
         }
     }
+    print_notes(&mut engine);
 
-    let picture = match args.backend {
-        Backend::Cpu => render_on_cpu(&renderer, args.verbose),
-        Backend::Gpu | Backend::Auto => match render_on_gpu(scene, &renderer, args.verbose) {
-            Ok(picture) => picture,
-            Err(error) => match gpu_failure(error, args.backend) {
-                GpuFailure::Stop(failure) => return Err(failure),
-                GpuFailure::FallBack(message) => {
-                    eprintln!("{message}");
-                    render_on_cpu(&renderer, args.verbose)
-                }
-            },
-        },
-    };
+    let renderer = engine.renderer();
+    let (width, height) = renderer.size();
+    if let (true, Some(gpu)) = (args.verbose, engine.gpu()) {
+        let side = gpu.tile_side(renderer);
+        eprintln!("GPU adapter: {}", gpu.adapter());
+        eprintln!(
+            "GPU tiles: {side}x{side} pixels, {} of them, at an estimated {} units a ray",
+            gpu.tile_count(renderer),
+            gpu.ray_work(renderer)
+        );
+    }
+    let bar = progress_bar(Some(0), "rendering");
+    let picture = engine
+        .render(&scene.camera, width, height, &|step: Progress| {
+            bar.set_message(match step.unit {
+                Unit::Rows => "rendering rows",
+                Unit::Tiles => "rendering tiles",
+            });
+            bar.set_length(step.total);
+            bar.set_position(step.done);
+        })
+        .map_err(failure)?;
+    bar.finish_and_clear();
+    print_notes(&mut engine);
+    if args.verbose {
+        if let Some(stats) = engine.cpu_stats() {
+            eprintln!(
+                "rendered {width}x{height} on the CPU in {:.3?} ({} hits, {:.1} F evaluations per pixel)",
+                engine.render_time(),
+                stats.hits,
+                stats.evaluations as f64 / stats.rays.max(1) as f64,
+            );
+        } else if let Some(gpu) = engine.gpu() {
+            eprintln!(
+                "GPU pipeline created in {:.3?}; rendered {width}x{height} on the GPU in {:.3?}",
+                gpu.times().pipeline,
+                gpu.times().render
+            );
+        }
+    }
 
     write_atomic(&output, |out| write_png(out, &picture))
         .map_err(|e| format!("cannot write {}: {e}", output.display()))?;
@@ -190,49 +194,11 @@ fn run(args: &RenderArgs, scene: &Scene, scene_path: &Path) -> Result<(), Failur
     Ok(())
 }
 
-fn render_on_cpu(renderer: &Renderer, verbose: bool) -> Picture {
-    let (width, height) = renderer.size();
-    let rows = progress_bar(Some(u64::from(height)), "rendering rows");
-    let start = Instant::now();
-    let (picture, stats) = renderer.render_cpu(&|| rows.inc(1));
-    rows.finish_and_clear();
-    if verbose {
-        eprintln!(
-            "rendered {width}x{height} on the CPU in {:.3?} ({} hits, {:.1} F evaluations per pixel)",
-            start.elapsed(),
-            stats.hits,
-            stats.evaluations as f64 / stats.rays.max(1) as f64,
-        );
+/// The engine's notes and warnings (GPU fallbacks), on stderr.
+fn print_notes(engine: &mut Engine) {
+    for note in engine.take_notes() {
+        eprintln!("{note}");
     }
-    picture
-}
-
-fn render_on_gpu(scene: &Scene, renderer: &Renderer, verbose: bool) -> Result<Picture, GpuError> {
-    let gpu = Gpu::new()?;
-    if verbose {
-        eprintln!("GPU adapter: {}", gpu.adapter());
-    }
-    let mut backend = GpuRenderer::new(gpu, scene)?;
-    let (width, height) = renderer.size();
-    if verbose {
-        let side = backend.tile_side(renderer);
-        eprintln!(
-            "GPU tiles: {side}x{side} pixels, {} of them, at an estimated {} units a ray",
-            backend.tile_count(renderer),
-            backend.ray_work(renderer)
-        );
-    }
-    let tiles = progress_bar(Some(backend.tile_count(renderer)), "rendering tiles");
-    let picture = backend.render(renderer, &|| tiles.inc(1))?;
-    tiles.finish_and_clear();
-    if verbose {
-        let times = backend.times();
-        eprintln!(
-            "GPU pipeline created in {:.3?}; rendered {width}x{height} on the GPU in {:.3?}",
-            times.pipeline, times.render
-        );
-    }
-    Ok(picture)
 }
 
 fn overrides(args: &RenderArgs) -> Result<Overrides, String> {
@@ -274,7 +240,14 @@ fn progress_bar(length: Option<u64>, message: &'static str) -> ProgressBar {
 mod tests {
     use super::*;
     use crate::codegen::wgsl::InvalidShader;
+    use crate::render::engine::fall_back;
     use std::time::Duration;
+
+    /// What imp4c makes of the GPU's `error`: the engine's rule, then, if
+    /// it stops, the report and exit code.
+    fn gpu_failure(error: GpuError, backend: Backend) -> Result<String, Failure> {
+        fall_back(error, backend).map_err(|error| failure(error.into()))
+    }
 
     #[test]
     fn a_shader_naga_rejects_is_an_internal_error_on_every_backend() {
@@ -284,7 +257,7 @@ mod tests {
             })
         };
         for backend in [Backend::Gpu, Backend::Auto] {
-            let GpuFailure::Stop(failure) = gpu_failure(invalid(), backend) else {
+            let Err(failure) = gpu_failure(invalid(), backend) else {
                 panic!("{backend:?} falls back on an invalid shader");
             };
             assert_eq!(failure.code, EXIT_INTERNAL);
@@ -301,7 +274,7 @@ mod tests {
         let timeout = || GpuError::Timeout {
             limit: Duration::from_millis(1500),
         };
-        let GpuFailure::FallBack(note) = gpu_failure(timeout(), Backend::Auto) else {
+        let Ok(note) = gpu_failure(timeout(), Backend::Auto) else {
             panic!("auto stops on a timeout");
         };
         assert!(
@@ -317,7 +290,7 @@ mod tests {
             GpuError::NoAdapter,
             GpuError::Runtime("lost".into()),
         ] {
-            let GpuFailure::Stop(failure) = gpu_failure(error, Backend::Gpu) else {
+            let Err(failure) = gpu_failure(error, Backend::Gpu) else {
                 panic!("gpu falls back");
             };
             assert_eq!(failure.code, EXIT_USAGE);
@@ -329,7 +302,7 @@ mod tests {
         }
         assert!(matches!(
             gpu_failure(GpuError::Runtime("lost".into()), Backend::Auto),
-            GpuFailure::FallBack(warning) if warning.starts_with("warning: ")
+            Ok(warning) if warning.starts_with("warning: ")
         ));
     }
 }

@@ -335,3 +335,10 @@ fn the_gpu_engine_follows_params_cameras_and_samples() {
     assert!(matches!(gpu.active(), Active::Gpu { .. }));
     assert!(gpu.take_notes().is_empty());
 }
+
+/// A front end may render on a thread of its own.
+#[test]
+fn an_engine_can_move_to_another_thread() {
+    fn send<T: Send>() {}
+    send::<Engine>();
+}

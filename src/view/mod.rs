@@ -9,9 +9,13 @@
 //! functions of the user's inputs and tested without a window; the window
 //! code only draws it.
 
-pub mod state;
-pub mod turn;
 pub mod controls;
 pub mod gizmo;
-pub mod watch;
+pub mod panel;
 pub mod save;
+pub mod session;
+pub mod state;
+pub mod turn;
+pub mod watch;
+pub mod window;
+pub mod worker;

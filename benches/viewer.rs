@@ -9,6 +9,7 @@
 
 use std::time::{Duration, Instant};
 
+#[allow(dead_code)] // this bench takes only the example list
 mod common;
 
 use imp4::check::check_file;
@@ -51,8 +52,13 @@ fn main() {
     println!("|---|---|---|---|---|---|");
     for path in common::examples() {
         let scene = check_file(&path).unwrap().scene.unwrap();
-        let mut engine = Engine::new(&scene, scene.default_params(), Overrides::default(), backend())
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut engine = Engine::new(
+            &scene,
+            scene.default_params(),
+            Overrides::default(),
+            backend(),
+        )
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let mut state = ViewState::new(&scene);
         let camera = state.camera();
         engine.render(&camera, width, height, &|_| {}).unwrap();
@@ -93,17 +99,27 @@ fn main() {
 
     // A long session on the tiger: drags at preview size, a full frame
     // every 20, a param change every 50 and a reload every 500.
-    let path = common::root().join("examples/tiger.imp4");
-    let scene = check_file(&path).unwrap().scene.unwrap();
+    let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/tiger.imp4"));
+    let scene = check_file(path).unwrap().scene.unwrap();
     let mut state = ViewState::new(&scene);
-    let mut engine = Engine::new(&scene, state.param_values(), Overrides::default(), backend()).unwrap();
+    let mut engine = Engine::new(
+        &scene,
+        state.param_values(),
+        Overrides::default(),
+        backend(),
+    )
+    .unwrap();
     println!();
     println!("| frame | resident MiB |");
     println!("|---|---|");
     let start = Instant::now();
     for frame in 0..=SESSION_FRAMES {
         state.apply(Input::Drag {
-            kind: if frame % 2 == 0 { DragKind::Orbit } else { DragKind::Turn4 },
+            kind: if frame % 2 == 0 {
+                DragKind::Orbit
+            } else {
+                DragKind::Turn4
+            },
             dx: 3.0,
             dy: -1.0,
         });
@@ -113,17 +129,30 @@ fn main() {
             engine.set_params(state.param_values());
         }
         if frame % 500 == 0 && frame > 0 {
-            let reloaded = check_file(&path).unwrap().scene.unwrap();
+            let reloaded = check_file(path).unwrap().scene.unwrap();
             state = state.reloaded(&reloaded);
             drop(engine);
-            engine = Engine::new(&reloaded, state.param_values(), Overrides::default(), backend()).unwrap();
+            engine = Engine::new(
+                &reloaded,
+                state.param_values(),
+                Overrides::default(),
+                backend(),
+            )
+            .unwrap();
         }
-        let (w, h) = if frame % 20 == 0 { (320, 240) } else { (80, 60) };
+        let (w, h) = if frame % 20 == 0 {
+            (320, 240)
+        } else {
+            (80, 60)
+        };
         engine.render(&state.camera(), w, h, &|_| {}).unwrap();
         engine.poll_trees();
         if frame % (SESSION_FRAMES / 10) == 0 {
             println!("| {frame} | {:.1} |", resident_mib());
         }
     }
-    println!("\n{SESSION_FRAMES} frames in {:.1} s", start.elapsed().as_secs_f64());
+    println!(
+        "\n{SESSION_FRAMES} frames in {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
 }

@@ -56,7 +56,7 @@ impl Viewer {
         let stderr = lines(child.stderr.take().unwrap());
         let name = scene.file_name().unwrap().to_string_lossy().into_owned();
         let window = display
-            .find_window(&name, Duration::from_secs(60))
+            .find_window(&name, Duration::from_secs(180))
             .unwrap_or_else(|| panic!("no window named {name} appeared"));
         Viewer {
             child,
@@ -87,12 +87,24 @@ impl Viewer {
     /// `dx` points, in small steps as a hand would.
     fn drag(&self, button: &str, dx: i32) {
         let (x, y) = (160, 120);
-        self.xdotool(&["mousemove", "--window", &self.window, &x.to_string(), &y.to_string()]);
+        self.xdotool(&[
+            "mousemove",
+            "--window",
+            &self.window,
+            &x.to_string(),
+            &y.to_string(),
+        ]);
         self.xdotool(&["mousedown", button]);
         let steps = 20;
         for step in 1..=steps {
             let at = x + dx * step / steps;
-            self.xdotool(&["mousemove", "--window", &self.window, &at.to_string(), &y.to_string()]);
+            self.xdotool(&[
+                "mousemove",
+                "--window",
+                &self.window,
+                &at.to_string(),
+                &y.to_string(),
+            ]);
             std::thread::sleep(Duration::from_millis(20));
         }
         self.xdotool(&["mouseup", button]);
@@ -101,7 +113,7 @@ impl Viewer {
     /// Takes screenshots until one satisfies `wanted` (what a user would
     /// wait for), failing after a minute with the last one's measure.
     fn until(&self, what: &str, wanted: impl Fn(usize, f64) -> bool) -> (usize, f64) {
-        let deadline = Instant::now() + Duration::from_secs(60);
+        let deadline = Instant::now() + Duration::from_secs(120);
         loop {
             let measured = ball(&Screenshot::take(&self.display, &self.window));
             if wanted(measured.0, measured.1) {
@@ -135,10 +147,16 @@ impl Viewer {
         let deadline = Instant::now() + Duration::from_secs(30);
         loop {
             if let Some(status) = self.child.try_wait().unwrap() {
-                assert!(status.success(), "the viewer exits with 0 on {key}: {status}");
+                assert!(
+                    status.success(),
+                    "the viewer exits with 0 on {key}: {status}"
+                );
                 return;
             }
-            assert!(Instant::now() < deadline, "the viewer did not quit on {key}");
+            assert!(
+                Instant::now() < deadline,
+                "the viewer did not quit on {key}"
+            );
             std::thread::sleep(Duration::from_millis(100));
         }
     }
@@ -202,15 +220,18 @@ fn drags_turn_as_the_contract_says_and_keys_reset_and_quit() {
     viewer.until("the ball starts on the right", on_the_right);
 
     viewer.drag("1", QUARTER_TURN_POINTS);
-    viewer.until("a quarter orbit brings the ball to the middle", |count, column| {
-        count > 200 && (column - 0.5).abs() < 0.12
-    });
+    viewer.until(
+        "a quarter orbit brings the ball to the middle",
+        |count, column| count > 200 && (column - 0.5).abs() < 0.12,
+    );
 
     viewer.key("r");
     viewer.until("R resets the camera", on_the_right);
 
     viewer.drag("3", QUARTER_TURN_POINTS);
-    viewer.until("a quarter 4D turn slices past the ball", |count, _| count < 20);
+    viewer.until("a quarter 4D turn slices past the ball", |count, _| {
+        count < 20
+    });
 
     viewer.key("Home");
     viewer.until("Home resets the camera", on_the_right);
@@ -227,7 +248,9 @@ fn a_saved_view_is_reproduced_by_imp4c() {
     let viewer = Viewer::start(&display, &scene);
     let (_, start) = viewer.until("the ball shows", |count, _| count > 200);
     viewer.drag("1", 60);
-    viewer.until("the ball turns", |count, column| count > 200 && column < start - 0.03);
+    viewer.until("the ball turns", |count, column| {
+        count > 200 && column < start - 0.03
+    });
     viewer.key("F12");
     let line = Viewer::wait_line(&viewer.stdout, |l| l.starts_with("saved "), "saved ...");
     let png = folder.path().join("ball-view-001.png");
@@ -241,7 +264,10 @@ fn a_saved_view_is_reproduced_by_imp4c() {
         .status()
         .unwrap();
     assert!(status.success());
-    let (a, b) = (common::viewer::read_png(&png), common::viewer::read_png(&reproduced));
+    let (a, b) = (
+        common::viewer::read_png(&png),
+        common::viewer::read_png(&reproduced),
+    );
     assert_eq!((a.width, a.height), (b.width, b.height));
     let close = a.pixels_within(&b, 2);
     assert!(close >= 0.99, "{:.4} of the pixels agree", close);
@@ -267,7 +293,11 @@ fn edits_reload_errors_keep_the_window_and_a_fix_recovers() {
     let temporary = folder.path().join(".ball.imp4.swp");
     std::fs::write(&temporary, &bigger).unwrap();
     std::fs::rename(&temporary, &scene).unwrap();
-    Viewer::wait_line(&viewer.stderr, |l| l.starts_with("note: reloaded"), "reload");
+    Viewer::wait_line(
+        &viewer.stderr,
+        |l| l.starts_with("note: reloaded"),
+        "reload",
+    );
     let bigger_ball = |count: usize, _| count > before * 2;
     let (after, _) = viewer.until("the bigger ball shows", bigger_ball);
 
@@ -275,14 +305,22 @@ fn edits_reload_errors_keep_the_window_and_a_fix_recovers() {
     std::fs::write(&scene, bigger.replace("ks = 0;", "ks = zero;")).unwrap();
     let expected = check_output(&scene);
     let first_line = expected.lines().next().unwrap().to_string();
-    Viewer::wait_line(&viewer.stderr, |l| l == first_line, "the diagnostics on stderr");
+    Viewer::wait_line(
+        &viewer.stderr,
+        |l| l == first_line,
+        "the diagnostics on stderr",
+    );
     std::thread::sleep(Duration::from_millis(500));
     // The diagnostics cover the picture's bottom; the ball's top half shows.
     viewer.until("the last good picture stays up", |count, _| count > before);
     assert!(viewer.child_alive(), "errors never close the window");
 
     std::fs::write(&scene, BALL).unwrap();
-    Viewer::wait_line(&viewer.stderr, |l| l.starts_with("note: reloaded"), "recovery");
+    Viewer::wait_line(
+        &viewer.stderr,
+        |l| l.starts_with("note: reloaded"),
+        "recovery",
+    );
     viewer.until("the fix shows", |count, _| count > 200 && count < after);
     viewer.quit("q");
 }

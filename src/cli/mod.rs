@@ -18,9 +18,9 @@ pub use crate::render::Backend;
 pub use check::{check_command, CheckArgs, Format};
 pub use compile::{compile_command, CompileArgs, Emit};
 pub use eval::{eval_command, EvalArgs};
-pub use view::{view_command, ViewArgs};
 pub use params::param_values;
 pub use render::{RenderArgs, MAX_SIZE};
+pub use view::{view_command, ViewArgs};
 
 use std::panic::{self, PanicHookInfo, UnwindSafe};
 use std::path::Path;

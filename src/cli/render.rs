@@ -201,16 +201,20 @@ fn print_notes(engine: &mut Engine) {
     }
 }
 
-fn overrides(args: &RenderArgs) -> Result<Overrides, String> {
-    let check = |flag: &str, value: Option<u32>, lo: u32, hi: u32| match value {
+/// `value` of the flag `--flag`, if it is in `lo..=hi`.
+pub fn check_flag(flag: &str, value: Option<u32>, lo: u32, hi: u32) -> Result<Option<u32>, String> {
+    match value {
         Some(v) if !(lo..=hi).contains(&v) => Err(format!("--{flag} {v}: must be in {lo}..={hi}")),
         _ => Ok(value),
-    };
+    }
+}
+
+fn overrides(args: &RenderArgs) -> Result<Overrides, String> {
     Ok(Overrides {
-        width: check("width", args.width, 1, MAX_SIZE)?,
-        height: check("height", args.height, 1, MAX_SIZE)?,
-        tree_depth: check("tree-depth", args.tree_depth, 0, MAX_TREE_DEPTH)?,
-        samples: check("samples", args.samples, 1, MAX_SAMPLES)?,
+        width: check_flag("width", args.width, 1, MAX_SIZE)?,
+        height: check_flag("height", args.height, 1, MAX_SIZE)?,
+        tree_depth: check_flag("tree-depth", args.tree_depth, 0, MAX_TREE_DEPTH)?,
+        samples: check_flag("samples", args.samples, 1, MAX_SAMPLES)?,
     })
 }
 

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use clap::Args;
 use winit::event_loop::EventLoop;
 
-use super::render::MAX_SIZE;
+use super::render::{check_flag, MAX_SIZE};
 use super::{EXIT_ERRORS, EXIT_USAGE};
 use crate::render::Backend;
 use crate::view::session::{load, Session};
@@ -33,13 +33,8 @@ pub struct ViewArgs {
 }
 
 pub fn view_command(args: &ViewArgs) -> u8 {
-    let size = |flag: &str, value: Option<u32>| match value {
-        Some(v) if !(1..=MAX_SIZE).contains(&v) => {
-            Err(format!("--{flag} {v}: must be in 1..={MAX_SIZE}"))
-        }
-        _ => Ok(value),
-    };
-    let sizes = size("width", args.width).and_then(|w| Ok((w, size("height", args.height)?)));
+    let sizes = check_flag("width", args.width, 1, MAX_SIZE)
+        .and_then(|w| Ok((w, check_flag("height", args.height, 1, MAX_SIZE)?)));
     let (width, height) = match sizes {
         Ok(sizes) => sizes,
         Err(message) => {

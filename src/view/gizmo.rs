@@ -72,7 +72,11 @@ pub fn paint(painter: &Painter, centre: Pos2, radius: f32, frame: &Frame) {
         let away = Vec2::new(mark.screen[0] as f32, mark.screen[1] as f32);
         let label_at = tip + 10.0 * away.normalized();
         painter.text(
-            if away.length() < 0.2 { tip + Vec2::new(9.0, -9.0) } else { label_at },
+            if away.length() < 0.2 {
+                tip + Vec2::new(9.0, -9.0)
+            } else {
+                label_at
+            },
             Align2::CENTER_CENTER,
             LABELS[mark.axis],
             FontId::proportional(13.0),

@@ -23,7 +23,11 @@ pub const PANEL_WIDTH: f32 = 300.0;
 
 /// Draws one frame; returns the actions and the picture area's size in
 /// physical pixels.
-pub fn draw(ui: &mut Ui, session: &Session, texture: Option<&TextureHandle>) -> (Vec<Action>, [u32; 2]) {
+pub fn draw(
+    ui: &mut Ui,
+    session: &Session,
+    texture: Option<&TextureHandle>,
+) -> (Vec<Action>, [u32; 2]) {
     let mut actions = Vec::new();
     egui::Panel::right("controls")
         .resizable(false)
@@ -116,7 +120,10 @@ fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
         }
     });
     ui.horizontal(|ui| {
-        ui.label(format!("Hyperplane offset {:+.3}", state.hyperplane_offset()));
+        ui.label(format!(
+            "Hyperplane offset {:+.3}",
+            state.hyperplane_offset()
+        ));
         if ui.small_button("PgDn").clicked() {
             actions.push(Action::Input(Input::Hyperplane { steps: -1.0 }));
         }
@@ -144,7 +151,10 @@ fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
     let status = &session.status;
     ui.label(format!("Backend: {}", status.backend));
     let millis = |d: Option<std::time::Duration>| {
-        d.map_or_else(|| "…".to_string(), |d| format!("{:.1} ms", d.as_secs_f64() * 1e3))
+        d.map_or_else(
+            || "…".to_string(),
+            |d| format!("{:.1} ms", d.as_secs_f64() * 1e3),
+        )
     };
     ui.label(format!("Frame: {}", millis(status.frame_time)));
     ui.label(format!("16-tree build: {}", millis(status.tree_time)));
@@ -207,11 +217,10 @@ fn picture(
         );
     }
 
-    let input = ui.input(|i| (i.modifiers.shift, i.pointer.primary_down()));
     let kind = drag_kind(
         response.dragged_by(PointerButton::Primary),
         response.dragged_by(PointerButton::Secondary),
-        input.0,
+        ui.input(|i| i.modifiers.shift),
     );
     let delta = response.drag_delta();
     if let Some(kind) = kind.filter(|_| delta != Vec2::ZERO) {

@@ -42,7 +42,11 @@ const MAX_PREVIEW_DIVISOR: u32 = 8;
 pub fn preview_size(area: [u32; 2], seconds_per_pixel: f64) -> [u32; 2] {
     let cost = seconds_per_pixel * f64::from(area[0]) * f64::from(area[1]);
     let divisor = (cost / PREVIEW_BUDGET.as_secs_f64()).sqrt().ceil();
-    let divisor = if divisor.is_finite() { divisor.clamp(1.0, f64::from(MAX_PREVIEW_DIVISOR)) as u32 } else { 1 };
+    let divisor = if divisor.is_finite() {
+        divisor.clamp(1.0, f64::from(MAX_PREVIEW_DIVISOR)) as u32
+    } else {
+        1
+    };
     area.map(|side| side.div_ceil(divisor))
 }
 
@@ -61,7 +65,7 @@ pub fn load(path: &Path) -> Result<Loaded, (String, Vec<PathBuf>)> {
     let checked = match check_file(path) {
         Ok(checked) => checked,
         Err(error) => {
-            let message = format!("error: cannot read {}: {error}", path.display());
+            let message = format!("error: cannot read {}: {error}\n", path.display());
             return Err((message, vec![path.to_path_buf()]));
         }
     };
@@ -72,20 +76,23 @@ pub fn load(path: &Path) -> Result<Loaded, (String, Vec<PathBuf>)> {
         files,
     } = checked;
     let report = render_diagnostics(&sources, &problems);
+    let has_errors = problems.iter().any(|p| !p.is_warning());
     match scene {
-        Some(scene) if !problems.iter().any(|p| !p.is_warning()) => {
-            if !report.is_empty() {
-                eprint!("{report}");
-            }
+        Some(scene) if !has_errors => {
+            // Warnings do not stop the viewer; they are said once, on stderr.
+            eprint!("{report}");
             Ok(Loaded {
                 scene,
                 source: sources.text(0).unwrap_or_default().to_string(),
                 files,
             })
         }
-        Some(_) | None if !report.is_empty() => Err((report, files)),
+        _ if has_errors => Err((report, files)),
         _ => Err((
-            format!("error: {} has nothing to draw (no surface)", path.display()),
+            format!(
+                "error: {} has nothing to draw (no surface)\n",
+                path.display()
+            ),
             files,
         )),
     }
@@ -214,9 +221,6 @@ impl Session {
             }
             Err((report, files)) => {
                 eprint!("{report}");
-                if !report.ends_with('\n') {
-                    eprintln!();
-                }
                 self.diagnostics = Some(report);
                 files
             }
@@ -332,7 +336,9 @@ impl Session {
                         let mut stdout = std::io::stdout().lock();
                         let _ = writeln!(stdout, "saved {} {}", png.display(), scene.display());
                         let _ = stdout.flush();
-                        self.status.messages.push(format!("saved {}", png.display()));
+                        self.status
+                            .messages
+                            .push(format!("saved {}", png.display()));
                     }
                     Err(error) => {
                         let message = format!("error: {error}");

@@ -76,20 +76,37 @@ pub enum DragKind {
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub enum Input {
     /// Mouse motion in points, `dy` positive downwards.
-    Drag { kind: DragKind, dx: f64, dy: f64 },
+    Drag {
+        kind: DragKind,
+        dx: f64,
+        dy: f64,
+    },
     /// Wheel notches, positive away from the user (towards the object).
-    Wheel { notches: f64 },
+    Wheel {
+        notches: f64,
+    },
     /// PageUp (+1) and PageDown (-1) steps along over'.
-    Hyperplane { steps: f64 },
+    Hyperplane {
+        steps: f64,
+    },
     /// Back to the scene's own camera.
     Reset,
     /// A turn in one plane of the current frame.
-    TurnBy { plane: Plane, angle: f64 },
+    TurnBy {
+        plane: Plane,
+        angle: f64,
+    },
     /// One of the six angles of [`ViewState::angles`], the others kept.
-    SetAngle { plane: Plane, angle: f64 },
+    SetAngle {
+        plane: Plane,
+        angle: f64,
+    },
     /// Every angle to its nearest quarter turn: an axis-aligned view.
     SnapAngles,
-    SetParam { index: usize, value: f64 },
+    SetParam {
+        index: usize,
+        value: f64,
+    },
     SetSamples(u32),
     SetTreeDepth(u32),
 }
@@ -249,9 +266,8 @@ impl ViewState {
                 self.rotation = turn::orthonormalize(turn::compose(angles));
             }
             Input::SnapAngles => {
-                self.rotation = turn::orthonormalize(turn::compose(
-                    self.angles().map(turn::snap_quarter),
-                ));
+                self.rotation =
+                    turn::orthonormalize(turn::compose(self.angles().map(turn::snap_quarter)));
             }
             Input::SetParam { index, value } => {
                 if let Some(slider) = self.params.get_mut(index) {
@@ -317,8 +333,14 @@ mod tests {
         });
         let after = view.frame();
         let angle = 10.0 * DRAG_RADIANS_PER_POINT;
-        assert_close(after.right, angle.cos() * before.right + angle.sin() * before.back);
-        assert_close(after.back, -angle.sin() * before.right + angle.cos() * before.back);
+        assert_close(
+            after.right,
+            angle.cos() * before.right + angle.sin() * before.back,
+        );
+        assert_close(
+            after.back,
+            -angle.sin() * before.right + angle.cos() * before.back,
+        );
         assert_close(after.up, before.up);
         assert_close(after.over, before.over);
         let camera = view.camera();
@@ -338,8 +360,14 @@ mod tests {
         });
         let after = view.frame();
         let angle = -10.0 * DRAG_RADIANS_PER_POINT;
-        assert_close(after.up, angle.cos() * before.up + angle.sin() * before.back);
-        assert_close(after.back, -angle.sin() * before.up + angle.cos() * before.back);
+        assert_close(
+            after.up,
+            angle.cos() * before.up + angle.sin() * before.back,
+        );
+        assert_close(
+            after.back,
+            -angle.sin() * before.up + angle.cos() * before.back,
+        );
         assert_close(after.right, before.right);
         assert!(view.camera().from.dot(before.up) > 0.0, "the eye moves up");
     }
@@ -516,9 +544,15 @@ mod tests {
         assert_eq!(reloaded.camera(), view.camera());
         assert_eq!(reloaded.params[0].value, 0.7, "clamped into the new range");
         assert_eq!(reloaded.params[1].name, "j");
-        assert_eq!(reloaded.params[1].value, 2.0, "a new param starts at its default");
+        assert_eq!(
+            reloaded.params[1].value, 2.0,
+            "a new param starts at its default"
+        );
         assert_eq!(reloaded.samples, 77, "the user's samples survive");
-        assert_eq!(reloaded.tree_depth, 4, "the scene's new tree depth is taken");
+        assert_eq!(
+            reloaded.tree_depth, 4,
+            "the scene's new tree depth is taken"
+        );
         assert_eq!(reloaded.setting_overrides(), (Some(77), None));
     }
 }

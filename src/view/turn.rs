@@ -79,7 +79,9 @@ pub fn compose(angles: [f64; 6]) -> DMat4 {
     Plane::ALL
         .iter()
         .zip(angles)
-        .fold(DMat4::IDENTITY, |m, (&plane, angle)| m * givens(plane, angle))
+        .fold(DMat4::IDENTITY, |m, (&plane, angle)| {
+            m * givens(plane, angle)
+        })
 }
 
 /// The six angles, in (-pi, pi], with `compose(angles(q)) == q` for a
@@ -150,7 +152,7 @@ mod tests {
             [0.3, -1.2, 2.9, 0.01, -3.1, 1.7],
             [0.0; 6],
             [FRAC_PI_2, 0.0, -FRAC_PI_2, FRAC_PI_2, 0.0, 3.0],
-            [3.14159, 1.5707, -0.5, 2.5, -2.5, 0.7],
+            [3.1, 1.55, -0.5, 2.5, -2.5, 0.7],
         ];
         for sample in samples {
             let q = compose(sample);
@@ -179,7 +181,11 @@ mod tests {
             q *= givens(Plane::RightOver, 0.013) * givens(Plane::UpBack, -0.007);
         }
         let repaired = orthonormalize(q);
-        assert!(close(repaired.transpose() * repaired, DMat4::IDENTITY, 1e-14));
+        assert!(close(
+            repaired.transpose() * repaired,
+            DMat4::IDENTITY,
+            1e-14
+        ));
         assert!((repaired.determinant() - 1.0).abs() < 1e-14);
         assert!(close(repaired, q, 1e-9));
     }

@@ -146,7 +146,10 @@ impl App {
     fn initial_size(&self, event_loop: &ActiveEventLoop) -> [f64; 2] {
         let [w, h] = self.picture_size.map(f64::from);
         let panel = f64::from(PANEL_WIDTH);
-        let Some(monitor) = event_loop.primary_monitor().or_else(|| event_loop.available_monitors().next()) else {
+        let Some(monitor) = event_loop
+            .primary_monitor()
+            .or_else(|| event_loop.available_monitors().next())
+        else {
             return [w + panel, h];
         };
         let screen = monitor.size().to_logical::<f64>(monitor.scale_factor());
@@ -157,9 +160,11 @@ impl App {
     }
 
     fn redraw(&mut self, event_loop: &ActiveEventLoop) {
-        let (Some(window), Some(egui), Some(painter)) =
-            (self.window.as_ref(), self.egui.as_mut(), self.painter.as_mut())
-        else {
+        let (Some(window), Some(egui), Some(painter)) = (
+            self.window.as_ref(),
+            self.egui.as_mut(),
+            self.painter.as_mut(),
+        ) else {
             return;
         };
         let input = egui.take_egui_input(window);
@@ -182,7 +187,11 @@ impl App {
                     match texture {
                         Some(texture) => texture.set(image, TextureOptions::LINEAR),
                         None => {
-                            *texture = Some(ui.ctx().load_texture("picture", image, TextureOptions::LINEAR))
+                            *texture = Some(ui.ctx().load_texture(
+                                "picture",
+                                image,
+                                TextureOptions::LINEAR,
+                            ))
                         }
                     }
                     ui.ctx().request_repaint();

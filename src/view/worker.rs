@@ -57,12 +57,17 @@ pub enum Request {
     Samples(u32),
     TreeDepth(u32),
     Render(RenderJob),
-    Save { job: RenderJob, write: SaveWriter },
+    Save {
+        job: RenderJob,
+        write: SaveWriter,
+    },
 }
 
 pub enum Reply {
     /// The engine for the latest scene is ready, on this backend.
-    Ready { backend: String },
+    Ready {
+        backend: String,
+    },
     /// A note or warning of the engine's (a fallback to the CPU, say).
     Note(String),
     Picture {
@@ -138,9 +143,7 @@ fn serve(backend: Backend, inbox: &Receiver<Request>, reply: &dyn Fn(Reply)) {
         let mut batch: Vec<Request> = first.into_iter().collect();
         batch.extend(inbox.try_iter());
         // Only the newest of the waiting renders is still wanted.
-        let newest_render = batch
-            .iter()
-            .rposition(|r| matches!(r, Request::Render(_)));
+        let newest_render = batch.iter().rposition(|r| matches!(r, Request::Render(_)));
         for (index, request) in batch.into_iter().enumerate() {
             match request {
                 Request::Render(_) if Some(index) != newest_render => {}
@@ -175,7 +178,9 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
                     reply(Reply::Ready {
                         backend: made.active().to_string(),
                     });
-                    made.take_notes().into_iter().for_each(|n| reply(Reply::Note(n)));
+                    made.take_notes()
+                        .into_iter()
+                        .for_each(|n| reply(Reply::Note(n)));
                     reply(Reply::Trees(made.tree_time()));
                     *engine = Some(made);
                 }
@@ -219,7 +224,9 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
         }
         Request::Save { job, write } => {
             let Some(engine) = engine else {
-                reply(Reply::Saved(Err("cannot save the view: the scene is not ready".into())));
+                reply(Reply::Saved(Err(
+                    "cannot save the view: the scene is not ready".into(),
+                )));
                 return;
             };
             let saved = engine

@@ -1,5 +1,6 @@
 //! A private X server for window tests, and screenshots read back as RGB.
 
+use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -31,33 +32,44 @@ impl Display {
             eprintln!("SKIPPED {test}: {why} (apt-get install xvfb xdotool imagemagick)");
             return None;
         }
-        // Each test process and thread takes its own display number.
-        for number in 0..200 {
-            let display = 90 + (std::process::id() as usize * 7 + number) % 900;
-            if Path::new(&format!("/tmp/.X{display}-lock")).exists() {
-                continue;
-            }
-            let name = format!(":{display}");
-            let server = Command::new("Xvfb")
-                .args([&name, "-screen", "0", "1600x1200x24", "-nolisten", "tcp"])
-                .stdout(Stdio::null())
-                .stderr(Stdio::null())
-                .spawn()
-                .expect("Xvfb starts");
-            let mut display = Display { server, name };
-            if display.wait_ready() {
-                return Some(display);
-            }
-        }
-        panic!("{test}: no free X display");
+        // Xvfb picks a free display itself and says which on the given fd,
+        // so that tests running side by side never share one.
+        let mut server = Command::new("Xvfb")
+            .args([
+                "-displayfd",
+                "1",
+                "-screen",
+                "0",
+                "1600x1200x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("Xvfb starts");
+        let mut number = String::new();
+        let stdout = server.stdout.take().expect("piped");
+        BufReader::new(stdout)
+            .read_line(&mut number)
+            .expect("Xvfb names its display");
+        let mut display = Display {
+            server,
+            name: format!(":{}", number.trim()),
+        };
+        assert!(
+            display.wait_ready(),
+            "{test}: Xvfb {} does not answer",
+            display.name
+        );
+        Some(display)
     }
 
     pub fn name(&self) -> &str {
         &self.name
     }
 
-    /// Whether the server answers within a few seconds (and has not died,
-    /// as when another one took the display first).
+    /// Whether the server answers within a few seconds (and has not died).
     fn wait_ready(&mut self) -> bool {
         let deadline = Instant::now() + Duration::from_secs(10);
         while Instant::now() < deadline {

@@ -33,7 +33,7 @@ pub const PREVIEW_BUDGET: Duration = Duration::from_millis(40);
 /// How long input must be quiet before the full picture is made.
 pub const SETTLE: Duration = Duration::from_millis(150);
 /// The most a preview may be reduced, per side.
-const MAX_PREVIEW_DIVISOR: u32 = 8;
+pub const MAX_PREVIEW_DIVISOR: u32 = 8;
 
 /// The preview size for a picture area of `area` pixels at a measured
 /// `seconds_per_pixel`: the area divided by the smallest whole number (at

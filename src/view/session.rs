@@ -195,7 +195,15 @@ impl Session {
     pub fn act(&mut self, action: Action, area: [u32; 2]) {
         match action {
             Action::Input(input) => {
-                if matches!(input, Input::Drag { .. } | Input::Wheel { .. }) {
+                // Continuous inputs preview; steps (keys, buttons) draw in full.
+                let continuous = matches!(
+                    input,
+                    Input::Drag { .. }
+                        | Input::Wheel { .. }
+                        | Input::SetParam { .. }
+                        | Input::SetAngle { .. }
+                );
+                if continuous {
                     self.last_input = Some(Instant::now());
                 }
                 self.state.apply(input);

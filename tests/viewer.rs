@@ -15,6 +15,7 @@ use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{self, Receiver};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use common::viewer::{Display, Screenshot};
@@ -29,6 +30,10 @@ camera { from = (0, 0, 0, 5); to = (0, 0, 0, 0); up = (0, 1, 0, 0); over = (0, 0
 light point { position = (0, 0, 0, 5); color = rgb(1, 1, 1); }
 render { width = 320; height = 240; background = rgb(0, 0, 0); samples = 64; tree_depth = 4; }
 ";
+
+/// One window test at a time: three viewers rendering on lavapipe at once
+/// starve each other's event loops on a small machine.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 /// A quarter turn at the viewer's 0.01 radians a point.
 const QUARTER_TURN_POINTS: i32 = 157;
@@ -211,6 +216,7 @@ fn scene_folder() -> tempfile::TempDir {
 
 #[test]
 fn drags_turn_as_the_contract_says_and_keys_reset_and_quit() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let Some(display) = Display::start() else {
         return;
     };
@@ -240,6 +246,7 @@ fn drags_turn_as_the_contract_says_and_keys_reset_and_quit() {
 
 #[test]
 fn a_saved_view_is_reproduced_by_imp4c() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let Some(display) = Display::start() else {
         return;
     };
@@ -280,6 +287,7 @@ fn a_saved_view_is_reproduced_by_imp4c() {
 
 #[test]
 fn edits_reload_errors_keep_the_window_and_a_fix_recovers() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let Some(display) = Display::start() else {
         return;
     };

@@ -65,9 +65,8 @@ pub fn view_command(args: &ViewArgs) -> u8 {
         width.unwrap_or(loaded.scene.render.width),
         height.unwrap_or(loaded.scene.render.height),
     ];
-    let files = loaded.files.clone();
     let session = Session::new(args.scene.clone(), loaded, worker);
-    match window::run(event_loop, session, files, size) {
+    match window::run(event_loop, session, size) {
         Ok(()) => 0,
         Err(message) => {
             eprintln!("error: {message}");

@@ -133,6 +133,8 @@ pub struct Session {
     seconds_per_pixel: f64,
     saving: bool,
     pub quit: bool,
+    /// The files the last check read, to watch.
+    watched: Vec<PathBuf>,
 }
 
 /// What the render thread was last told besides jobs.
@@ -147,6 +149,7 @@ impl Session {
     pub fn new(path: PathBuf, loaded: Loaded, worker: Worker) -> Session {
         let state = ViewState::new(&loaded.scene);
         let mut session = Session {
+            watched: loaded.files,
             path,
             scene: Arc::new(loaded.scene),
             source: loaded.source,
@@ -174,6 +177,11 @@ impl Session {
 
     pub fn scene(&self) -> &Scene {
         &self.scene
+    }
+
+    /// The files to watch: those the last check read.
+    pub fn watched(&self) -> &[PathBuf] {
+        &self.watched
     }
 
     fn send_scene(&mut self) {
@@ -213,9 +221,9 @@ impl Session {
         }
     }
 
-    /// Re-checks the scene after its files changed; returns the files to
-    /// watch from now on.
-    pub fn reload(&mut self) -> Vec<PathBuf> {
+    /// Re-checks the scene after its files changed; [`Session::watched`]
+    /// then lists the files to watch.
+    pub fn reload(&mut self) {
         match load(&self.path) {
             Ok(loaded) => {
                 self.state = self.state.reloaded(&loaded.scene);
@@ -225,12 +233,18 @@ impl Session {
                 self.status.failure = None;
                 eprintln!("note: reloaded {}", self.path.display());
                 self.send_scene();
-                loaded.files
+                self.watched = loaded.files;
             }
             Err((report, files)) => {
                 eprint!("{report}");
                 self.diagnostics = Some(report);
-                files
+                // A file caught half-saved may read as missing: keep watching
+                // what the last good check read as well.
+                for file in files {
+                    if !self.watched.contains(&file) {
+                        self.watched.push(file);
+                    }
+                }
             }
         }
     }

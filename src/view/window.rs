@@ -44,7 +44,6 @@ const SCREEN_SHARE: f64 = 0.9;
 pub fn run(
     event_loop: EventLoop<Wake>,
     session: Session,
-    files: Vec<PathBuf>,
     picture_size: [u32; 2],
 ) -> Result<(), String> {
     let watcher_proxy = event_loop.create_proxy();
@@ -52,7 +51,7 @@ pub fn run(
         let _ = watcher_proxy.send_event(Wake::Files);
     })
     .map_err(|e| format!("cannot watch the scene's files: {e}"))?;
-    watch(&mut watcher, &files);
+    watch(&mut watcher, session.watched());
     let mut app = App {
         session,
         watcher,
@@ -261,8 +260,8 @@ impl ApplicationHandler<Wake> for App {
 
     fn user_event(&mut self, _: &ActiveEventLoop, wake: Wake) {
         if let Wake::Files = wake {
-            let files = self.session.reload();
-            watch(&mut self.watcher, &files);
+            self.session.reload();
+            watch(&mut self.watcher, self.session.watched());
         }
         if let Some(window) = &self.window {
             window.request_redraw();

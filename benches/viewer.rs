@@ -9,7 +9,7 @@
 
 use std::time::{Duration, Instant};
 
-#[allow(dead_code)] // this bench takes only the example list
+#[allow(dead_code)] // this bench takes only the example list and the mode
 mod common;
 
 use imp4::check::check_file;
@@ -18,10 +18,16 @@ use imp4::render::Overrides;
 use imp4::view::session::preview_size;
 use imp4::view::state::{DragKind, Input, ViewState};
 
-/// Drag steps timed per example.
-const DRAG_STEPS: usize = 24;
-/// Frames of the long session.
-const SESSION_FRAMES: usize = 3000;
+/// Drag steps timed per example, frames of the long session, and the full
+/// frame's size: a measurement, or a quick smoke test under `cargo test
+/// --all-targets` ([`common::measuring`]).
+fn sizes() -> (usize, usize, (u32, u32)) {
+    if common::measuring() {
+        (24, 3000, (640, 480))
+    } else {
+        (2, 40, (64, 48))
+    }
+}
 
 fn backend() -> Backend {
     match std::env::var("IMP4_BENCH_BACKEND").as_deref() {
@@ -47,7 +53,7 @@ fn resident_mib() -> f64 {
 }
 
 fn main() {
-    let (width, height) = (640, 480);
+    let (drag_steps, session_frames, (width, height)) = sizes();
     println!("| example | backend | full frame {width}x{height} | preview size | preview frame | full / preview |");
     println!("|---|---|---|---|---|---|");
     for path in common::examples() {
@@ -74,7 +80,7 @@ fn main() {
         let seconds_per_pixel = full.as_secs_f64() / f64::from(width * height);
         let [pw, ph] = preview_size([width, height], seconds_per_pixel);
         let preview = median(
-            (0..DRAG_STEPS)
+            (0..drag_steps)
                 .map(|_| {
                     state.apply(Input::Drag {
                         kind: DragKind::Turn4,
@@ -113,7 +119,7 @@ fn main() {
     println!("| frame | resident MiB |");
     println!("|---|---|");
     let start = Instant::now();
-    for frame in 0..=SESSION_FRAMES {
+    for frame in 0..=session_frames {
         state.apply(Input::Drag {
             kind: if frame % 2 == 0 {
                 DragKind::Orbit
@@ -147,12 +153,12 @@ fn main() {
         };
         engine.render(&state.camera(), w, h, &|_| {}).unwrap();
         engine.poll_trees();
-        if frame % (SESSION_FRAMES / 10) == 0 {
+        if frame % (session_frames / 10) == 0 {
             println!("| {frame} | {:.1} |", resident_mib());
         }
     }
     println!(
-        "\n{SESSION_FRAMES} frames in {:.1} s",
+        "\n{session_frames} frames in {:.1} s",
         start.elapsed().as_secs_f64()
     );
 }

@@ -198,6 +198,7 @@ fn allowed_text(allowed: &Allowed) -> String {
         Allowed::Open { lo, hi, .. } => format!("in ({lo}, {hi})"),
         Allowed::AtLeast(lo) => format!("at least {lo}"),
         Allowed::Above(lo) => format!("greater than {lo}"),
+        Allowed::Finite => "finite".to_string(),
     }
 }
 
@@ -304,6 +305,10 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
         E::UnknownComponent { span, name } => hinted(
             error(format!("a vec4 has no component `{name}`"), *span),
             Some("components are .x .y .z .w".into()),
+        ),
+        E::NotAPair { span, setting } => hinted(
+            error(format!("`{setting}` is a pair of angles"), *span),
+            Some(format!("write `{setting} = (30deg, 20deg);`: yaw, then pitch")),
         ),
         E::BadTuple { span, len } => hinted(
             error(

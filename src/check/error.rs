@@ -68,6 +68,11 @@ pub enum CheckError {
         span: Span,
         len: usize,
     },
+    /// A setting written as a pair, `(a, b)`, given something else.
+    NotAPair {
+        span: Span,
+        setting: &'static str,
+    },
     /// A required key missing from a block (`block` names it).
     MissingKey {
         span: Span,
@@ -281,6 +286,7 @@ impl CheckError {
             | CheckError::UnknownType { span, .. }
             | CheckError::UnknownComponent { span, .. }
             | CheckError::BadTuple { span, .. }
+            | CheckError::NotAPair { span, .. }
             | CheckError::MissingKey { span, .. }
             | CheckError::MissingItem { span, .. }
             | CheckError::UnknownKey { span, .. }

@@ -4,7 +4,8 @@ use glam::{DMat4, DVec3, DVec4};
 
 use crate::ir::{
     Axis, CameraNodes, Color, Field, LightNodes, Looks, Material, MaterialNodes, NodeId,
-    ProjectionNodes, RenderSettings, Roots, Rule, RuleKind, Scene, Surface, Vec4Nodes,
+    ProjectionNodes, RenderSettings, Roots, Rule, RuleKind, Scene, Surface, Vec4Nodes, ViewMode,
+    VolumeLook, VolumeNodes,
 };
 use crate::span::Span;
 use crate::syntax::ast::{Expr, ExprKind, Ident, Item, Member};
@@ -31,10 +32,15 @@ const RENDER_KEYS: &[&str] = &[
     "roots",
     "silhouette",
     "boundary",
+    "view",
+    "retina",
+    "orbit",
+    "opacity",
 ];
 const PROJECTIONS: &[&str] = &["perspective", "orthographic"];
 const ROOT_MODES: &[&str] = &["sampled", "certified"];
 const HIGHLIGHT_WORDS: &[&str] = &["off"];
+const VIEW_MODES: &[&str] = &["slice", "volume"];
 
 /// The largest image side.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
@@ -42,6 +48,8 @@ pub const MAX_IMAGE_SIDE: u32 = 16384;
 pub const MAX_TREE_DEPTH: u32 = crate::tree16::MAX_DEPTH;
 pub const MAX_SAMPLES: u32 = 100_000;
 pub const MAX_BISECTION: u32 = 64;
+/// The largest retina side: 512^3 voxels, 2 GiB of colours and depths.
+pub const MAX_RETINA: u32 = 512;
 
 impl Default for RenderSettings {
     /// The documented defaults of an empty `render { }`.
@@ -53,6 +61,8 @@ impl Default for RenderSettings {
             samples: 64,
             bisection: 20,
             roots: Roots::Sampled,
+            view: ViewMode::Slice,
+            retina: 128,
             silhouette: Some(DVec3::ZERO),
             boundary: Some(DVec3::new(1.0, 0.85, 0.3)),
         }
@@ -66,8 +76,13 @@ const DEFAULT_BACKGROUND: Color = DVec3::ZERO;
 /// A surface's look: its material and rotation.
 type SurfaceLook = (MaterialNodes, [NodeId; 16]);
 
-/// A `render` block: the settings, and the ambient and background colours.
-type RenderBlock = (RenderSettings, [[NodeId; 3]; 2]);
+/// A `render` block: the settings, and its numbers that params may drive.
+struct RenderBlock {
+    settings: RenderSettings,
+    ambient: [NodeId; 3],
+    background: [NodeId; 3],
+    volume: VolumeNodes,
+}
 
 impl<'a> Checker<'a> {
     /// Evaluates the root file's scene items; `None` when something essential
@@ -156,13 +171,9 @@ impl<'a> Checker<'a> {
             self.errors.extend(broken);
             return None;
         }
-        let (render, [ambient, background]) = match render {
-            Some((_, settings)) => settings,
-            None => {
-                let [ambient, background] = [DEFAULT_AMBIENT, DEFAULT_BACKGROUND]
-                    .map(|c| c.to_array().map(|x| self.look.ctx.constant(x)));
-                (RenderSettings::default(), [ambient, background])
-            }
+        let render = match render {
+            Some((_, block)) => block,
+            None => self.render(&[]),
         };
         let (surfaces, surface_looks): (Vec<Surface>, Vec<SurfaceLook>) = surfaces
             .into_iter()
@@ -179,15 +190,16 @@ impl<'a> Checker<'a> {
             lights,
             materials,
             rotations,
-            ambient,
-            background,
+            ambient: render.ambient,
+            background: render.background,
+            volume: render.volume,
             rules: frame.rules,
         };
         Some(Scene {
             params: std::mem::take(&mut self.params),
             surfaces,
             looks,
-            render,
+            render: render.settings,
         })
     }
 
@@ -681,8 +693,15 @@ impl<'a> Checker<'a> {
 
     fn render(&mut self, members: &'a [Member]) -> RenderBlock {
         let mut r = RenderSettings::default();
-        let [mut ambient, mut background] = [DEFAULT_AMBIENT, DEFAULT_BACKGROUND]
-            .map(|c| c.to_array().map(|x| self.look.ctx.constant(x)));
+        let constant = |checker: &mut Self, x: f64| checker.look.ctx.constant(x);
+        let [mut ambient, mut background] =
+            [DEFAULT_AMBIENT, DEFAULT_BACKGROUND].map(|c| c.to_array().map(|x| constant(self, x)));
+        let defaults = VolumeLook::default();
+        let mut volume = VolumeNodes {
+            yaw: constant(self, defaults.yaw),
+            pitch: constant(self, defaults.pitch),
+            opacity: constant(self, defaults.opacity),
+        };
         for (key, value) in self.assignments(members, "render", RENDER_KEYS) {
             if let Some((what, slot, lo, hi)) = integer_setting(&mut r, &key.node) {
                 if let Some(n) = self.integer(value, what, lo, hi) {
@@ -700,11 +719,61 @@ impl<'a> Checker<'a> {
                         None => r.roots,
                     }
                 }
+                "view" => {
+                    r.view = match self.word(value, "view", VIEW_MODES) {
+                        Some("volume") => ViewMode::Volume,
+                        Some(_) => ViewMode::Slice,
+                        None => r.view,
+                    }
+                }
+                "orbit" => {
+                    if let Some([yaw, pitch]) = self.orbit(value) {
+                        (volume.yaw, volume.pitch) = (yaw, pitch);
+                    }
+                }
+                "opacity" => {
+                    let allowed = Allowed::Closed(0.0, 1.0);
+                    if let Some(opacity) = self.look_number(value, "opacity", allowed) {
+                        volume.opacity = opacity;
+                    }
+                }
                 "silhouette" => r.silhouette = self.highlight(value, "silhouette", r.silhouette),
                 _ => r.boundary = self.highlight(value, "boundary", r.boundary),
             }
         }
-        (r, [ambient, background])
+        RenderBlock {
+            settings: r,
+            ambient,
+            background,
+            volume,
+        }
+    }
+
+    /// `orbit = (YAW, PITCH)`: any yaw, a pitch short of straight up or down.
+    fn orbit(&mut self, expr: &'a Expr) -> Option<[NodeId; 2]> {
+        let ExprKind::Tuple(items) = &expr.kind else {
+            self.errors.push(CheckError::NotAPair {
+                span: expr.span,
+                setting: "orbit",
+            });
+            return None;
+        };
+        let [yaw, pitch] = items.as_slice() else {
+            self.errors.push(CheckError::NotAPair {
+                span: expr.span,
+                setting: "orbit",
+            });
+            return None;
+        };
+        let quarter = std::f64::consts::FRAC_PI_2;
+        let pitch_allowed = Allowed::Open {
+            lo: -quarter,
+            hi: quarter,
+            degrees: true,
+        };
+        let yaw = self.look_number(yaw, "the orbit's yaw", Allowed::Finite);
+        let pitch = self.look_number(pitch, "the orbit's pitch", pitch_allowed);
+        Some([yaw?, pitch?])
     }
 
     /// A highlight colour, or `off`.
@@ -740,6 +809,7 @@ fn integer_setting<'r>(
         "tree_depth" => ("tree_depth", &mut r.tree_depth, 0, MAX_TREE_DEPTH),
         "samples" => ("samples", &mut r.samples, 1, MAX_SAMPLES),
         "bisection" => ("bisection", &mut r.bisection, 0, MAX_BISECTION),
+        "retina" => ("retina", &mut r.retina, 1, MAX_RETINA),
         _ => return None,
     })
 }

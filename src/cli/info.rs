@@ -150,6 +150,11 @@ struct RenderInfo {
     boundary: Option<[f64; 3]>,
     ambient: [f64; 3],
     background: [f64; 3],
+    view: &'static str,
+    retina: u32,
+    /// Yaw and pitch, in degrees, as `--orbit` takes them.
+    orbit: [f64; 2],
+    opacity: f64,
 }
 
 /// Each part of the scene that params may drive, with the params it reads:
@@ -309,6 +314,10 @@ impl Info {
                 boundary: render.boundary.map(|c| c.to_array()),
                 ambient: look.ambient.to_array(),
                 background: look.background.to_array(),
+                view: render.view.word(),
+                retina: render.retina,
+                orbit: [look.volume.yaw.to_degrees(), look.volume.pitch.to_degrees()],
+                opacity: look.volume.opacity,
             },
         }
     }
@@ -423,6 +432,10 @@ impl Info {
             ("boundary", off(&r.boundary)),
             ("ambient", rgb(&r.ambient)),
             ("background", rgb(&r.background)),
+            ("view", r.view.into()),
+            ("retina", r.retina.to_string()),
+            ("orbit", format!("({}deg, {}deg)", r.orbit[0], r.orbit[1])),
+            ("opacity", r.opacity.to_string()),
         ];
         table(&mut out, rows.map(|(k, v)| vec![k.into(), v]).into());
         out

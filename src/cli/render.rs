@@ -22,19 +22,21 @@
 //! working set that does not grow with the image (a tile, a row); the PNG
 //! and PFM are encoded row by row into their temporary files.
 
-use std::io::IsTerminal;
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::check::{MAX_IMAGE_SIDE, MAX_SAMPLES, MAX_TREE_DEPTH};
+use crate::check::{MAX_IMAGE_SIDE, MAX_RETINA, MAX_SAMPLES, MAX_TREE_DEPTH};
 use crate::diagnostics::{colors, render_colored, Problem, Sources};
-use crate::ir::{LookError, Roots, Scene};
+use crate::ir::{LookError, Roots, Scene, ViewMode};
 use crate::render::engine::{EngineError, Progress, Unit};
 use crate::render::gpu::GpuError;
 use crate::render::image::{check_writable, write_atomic, write_pfm, write_png};
+use crate::render::nrrd::{write_colors, write_depths};
 use crate::render::{Backend, BuildProgress, Engine, Overrides, TreeScope};
 
 use super::animate::{self, AnimateArgs};
@@ -80,6 +82,32 @@ pub struct RenderArgs {
     /// camera). The picture is the same.
     #[arg(long, value_enum, value_name = "SCOPE")]
     pub trees: Option<TreeScope>,
+    /// What the picture shows, instead of the scene's `view`: `slice`, the
+    /// cross-section of M by the camera's hyperplane, or `volume`, all of
+    /// M as a 4D eye sees it, through a 3D retina shown as a volume.
+    #[arg(long, value_enum, value_name = "VIEW")]
+    pub view: Option<ViewMode>,
+    /// The volume view's retina side N (N^3 voxels), instead of the scene's
+    /// `retina`.
+    #[arg(long, value_name = "N")]
+    pub retina: Option<u32>,
+    /// The volume view's orbit camera, yaw and pitch in degrees (30,20),
+    /// instead of the scene's `orbit`.
+    #[arg(long, value_name = "YAW,PITCH", allow_hyphen_values = true)]
+    pub orbit: Option<String>,
+    /// The opacity of each hit voxel in the volume view, in [0, 1],
+    /// instead of the scene's `opacity`.
+    #[arg(long, value_name = "A")]
+    pub opacity: Option<f64>,
+    /// Also write the retina's first-hit ray depths t as an NRRD volume
+    /// (+inf where nothing is hit), for ParaView or 3D Slicer; in either
+    /// view.
+    #[arg(long, value_name = "OUT.nrrd")]
+    pub volume: Option<PathBuf>,
+    /// Also write the retina's colours as an RGBA NRRD volume (alpha 0
+    /// where nothing is hit); in either view.
+    #[arg(long, value_name = "OUT.nrrd")]
+    pub volume_rgba: Option<PathBuf>,
     /// Which renderer draws the picture [default: auto].
     #[arg(long, value_enum)]
     pub backend: Option<Backend>,
@@ -108,6 +136,12 @@ impl RenderArgs {
             ("--samples", self.samples.is_some()),
             ("--roots", self.roots.is_some()),
             ("--trees", self.trees.is_some()),
+            ("--view", self.view.is_some()),
+            ("--retina", self.retina.is_some()),
+            ("--orbit", self.orbit.is_some()),
+            ("--opacity", self.opacity.is_some()),
+            ("--volume", self.volume.is_some()),
+            ("--volume-rgba", self.volume_rgba.is_some()),
             ("--backend", self.backend.is_some()),
             ("-v", self.verbose),
             ("--animate", !self.animation.animate.is_empty()),
@@ -204,16 +238,26 @@ fn run(
     if let Err(error) = scene.look(&params) {
         return Err(look_failure(sources, scene, error, &params, "with --set"));
     }
-    // A still has one view: its trees need only the cells it can see.
+    let overrides = overrides(args)?;
+    // A still's slice view has one hyperplane: its trees need only the
+    // cells it meets. A retina's rays leave it.
+    let retina_wanted = args.volume.is_some() || args.volume_rgba.is_some();
+    let volume = overrides.settings(&scene.render).view == ViewMode::Volume;
+    let scope = match volume || retina_wanted {
+        true => TreeScope::Domain,
+        false => TreeScope::View,
+    };
     let overrides = Overrides {
-        trees: args.trees.unwrap_or(TreeScope::View),
-        ..overrides(args)?
+        trees: args.trees.unwrap_or(scope),
+        ..overrides
     };
     let output = args
         .output
         .clone()
         .unwrap_or_else(|| default_output(scene_path));
-    for path in std::iter::once(&output).chain(&args.depth) {
+    let volumes = [&args.volume, &args.volume_rgba];
+    let outputs = std::iter::once(&output).chain(&args.depth);
+    for path in outputs.chain(volumes.into_iter().flatten()) {
         check_writable(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
 
@@ -237,7 +281,7 @@ fn run(
     print_notes(&mut engine);
 
     let renderer = engine.renderer();
-    let (width, height) = renderer.size();
+    let (width, height) = renderer.picture_size();
     if let (true, Some(gpu)) = (args.verbose, engine.gpu()) {
         let side = gpu.tile_side(renderer);
         eprintln!("GPU adapter: {}", gpu.adapter());
@@ -249,19 +293,35 @@ fn run(
     }
     let bar = progress_bar("rendering");
     let camera = engine.look().camera;
+    let show = |step: Progress| {
+        bar.set_message(match (step.unit, volume || retina_wanted) {
+            (Unit::Rows, false) => "rendering rows",
+            (Unit::Tiles, false) => "rendering tiles",
+            (Unit::Rows, true) => "casting the retina, rows",
+            (Unit::Tiles, true) => "casting the retina, tiles",
+        });
+        bar.set_length(step.total);
+        bar.set_position(step.done);
+    };
     let picture = engine
-        .render(&camera, width, height, &|step: Progress| {
-            bar.set_message(match step.unit {
-                Unit::Rows => "rendering rows",
-                Unit::Tiles => "rendering tiles",
-            });
-            bar.set_length(step.total);
-            bar.set_position(step.done);
-        })
+        .render(&camera, width, height, &show)
         .map_err(failure)?;
+    if retina_wanted {
+        let retina = engine.retina(&camera, &show).map_err(failure)?;
+        if let Some(path) = &args.volume {
+            save(path, |out| write_depths(out, retina))?;
+        }
+        if let Some(path) = &args.volume_rgba {
+            save(path, |out| write_colors(out, retina))?;
+        }
+    }
     bar.finish_and_clear();
     print_notes(&mut engine);
     if args.verbose {
+        if volume {
+            let side = engine.renderer().prepared().settings.retina;
+            eprintln!("volume view: a retina of {side}^3 voxels, composited at {width}x{height}");
+        }
         if let Some(stats) = engine.cpu_stats() {
             let per_pixel = |count: u64| count as f64 / stats.rays.max(1) as f64;
             let enclosures = if stats.enclosures > 0 {
@@ -284,16 +344,22 @@ fn run(
         }
     }
 
-    write_atomic(&output, |out| write_png(out, &picture))
-        .map_err(|e| format!("cannot write {}: {e}", output.display()))?;
+    save(&output, |out| write_png(out, &picture))?;
     if let Some(depth) = &args.depth {
-        write_atomic(depth, |out| write_pfm(out, &picture))
-            .map_err(|e| format!("cannot write {}: {e}", depth.display()))?;
+        save(depth, |out| write_pfm(out, &picture))?;
     }
     if args.verbose {
         eprintln!("{:.3?} in all", start.elapsed());
     }
     Ok(())
+}
+
+/// Writes `path` atomically ([`write_atomic`]), saying which file failed.
+pub(super) fn save(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<&File>) -> std::io::Result<()>,
+) -> Result<(), String> {
+    write_atomic(path, write).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
 /// The engine's notes and warnings (GPU fallbacks), on stderr.
@@ -321,7 +387,38 @@ pub(super) fn overrides(args: &RenderArgs) -> Result<Overrides, String> {
         samples: check_flag("samples", args.samples, 1, MAX_SAMPLES)?,
         roots: args.roots,
         trees: args.trees.unwrap_or_default(),
+        view: args.view,
+        retina: check_flag("retina", args.retina, 1, MAX_RETINA)?,
+        orbit: args.orbit.as_deref().map(orbit_flag).transpose()?,
+        opacity: match args.opacity {
+            Some(a) if !(0.0..=1.0).contains(&a) => {
+                return Err(format!("--opacity {a}: must be between 0 and 1"))
+            }
+            opacity => opacity,
+        },
     })
+}
+
+/// `--orbit YAW,PITCH`, in degrees (a `deg` after a number is allowed),
+/// as radians: any finite yaw, a pitch strictly between -90 and 90.
+fn orbit_flag(text: &str) -> Result<(f64, f64), String> {
+    let usage = || format!("--orbit {text}: expected YAW,PITCH in degrees, such as 30,20");
+    let (yaw, pitch) = text.split_once(',').ok_or_else(usage)?;
+    let degrees = |part: &str| {
+        let part = part.trim();
+        let number = part.strip_suffix("deg").unwrap_or(part);
+        number.parse::<f64>().ok().filter(|x| x.is_finite())
+    };
+    let (yaw, pitch) = (
+        degrees(yaw).ok_or_else(usage)?,
+        degrees(pitch).ok_or_else(usage)?,
+    );
+    if !(pitch > -90.0 && pitch < 90.0) {
+        return Err(format!(
+            "--orbit {text}: the pitch must be between -90 and 90 degrees, exclusive"
+        ));
+    }
+    Ok((yaw.to_radians(), pitch.to_radians()))
 }
 
 /// `scene.imp4` becomes `scene.png` in the current folder.

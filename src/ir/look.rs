@@ -1,6 +1,6 @@
 //! The scene's numbers outside its fields: the camera, the lights, each
-//! surface's material and rotation, and the ambient and background
-//! colours. Params may drive any of them (an animation turns a surface in
+//! surface's material and rotation, the ambient and background colours,
+//! and how the volume view shows its retina (orbit and opacity). Params may drive any of them (an animation turns a surface in
 //! the xw-plane by driving its `rotate`), so they are kept as nodes of one
 //! small context of constants and params ([`Looks`]) and evaluated for
 //! each set of param values into plain numbers ([`Look`]).
@@ -34,6 +34,8 @@ pub enum Allowed {
     },
     AtLeast(f64),
     Above(f64),
+    /// Any finite number (an angle that may wind around).
+    Finite,
 }
 
 impl Allowed {
@@ -43,6 +45,7 @@ impl Allowed {
             Allowed::Open { lo, hi, .. } => lo < x && x < hi,
             Allowed::AtLeast(lo) => x >= lo && x.is_finite(),
             Allowed::Above(lo) => x > lo && x.is_finite(),
+            Allowed::Finite => x.is_finite(),
         }
     }
 }
@@ -202,6 +205,7 @@ pub struct Looks {
     pub rotations: Vec<[NodeId; 16]>,
     pub ambient: [NodeId; 3],
     pub background: [NodeId; 3],
+    pub volume: VolumeNodes,
     /// The rules of the numbers that depend on params; constant numbers
     /// were checked once, by the checker.
     pub rules: Vec<Rule>,
@@ -216,6 +220,36 @@ pub struct Look {
     pub rotations: Vec<DMat4>,
     pub ambient: Color,
     pub background: Color,
+    pub volume: VolumeLook,
+}
+
+/// How the volume view shows its retina (`render { orbit = (YAW, PITCH);
+/// opacity = ...; }`): the orbit camera's angles, in radians, and each hit
+/// voxel's opacity.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct VolumeLook {
+    pub yaw: f64,
+    pub pitch: f64,
+    pub opacity: f64,
+}
+
+impl Default for VolumeLook {
+    /// The documented defaults: (30deg, 20deg) and 0.1.
+    fn default() -> Self {
+        VolumeLook {
+            yaw: 30f64.to_radians(),
+            pitch: 20f64.to_radians(),
+            opacity: 0.1,
+        }
+    }
+}
+
+/// [`VolumeLook`] as nodes.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct VolumeNodes {
+    pub yaw: NodeId,
+    pub pitch: NodeId,
+    pub opacity: NodeId,
 }
 
 /// Why a look cannot be made for some param values; the span is where the
@@ -305,6 +339,11 @@ impl Looks {
                 .collect(),
             ambient: color(&self.ambient),
             background: color(&self.background),
+            volume: VolumeLook {
+                yaw: number(self.volume.yaw),
+                pitch: number(self.volume.pitch),
+                opacity: number(self.volume.opacity),
+            },
         })
     }
 }

@@ -28,7 +28,7 @@ pub use expr::{
 pub use infix::{infix, INLINE_LIMIT};
 pub use look::{
     Allowed, CameraDefect, CameraNodes, LightNodes, Look, LookError, Looks, MaterialNodes,
-    ProjectionNodes, Rule, RuleKind, Vec4Nodes,
+    ProjectionNodes, Rule, RuleKind, Vec4Nodes, VolumeLook, VolumeNodes,
 };
 pub use print::print_scene;
 
@@ -203,6 +203,30 @@ impl Roots {
     }
 }
 
+/// What the picture shows (`render { view = ... }`, `--view`;
+/// docs/language.md section 2).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+pub enum ViewMode {
+    /// The cross-section M ∩ H, one 3D slice, seen by a camera in H.
+    #[default]
+    Slice,
+    /// All of M at once, as a 4D eye sees it: the first hits of rays
+    /// through a 3D retina, an N x N x N cube shown as a volume from an
+    /// orbit camera.
+    Volume,
+}
+
+impl ViewMode {
+    /// The word the language and the command line use.
+    pub fn word(self) -> &'static str {
+        match self {
+            ViewMode::Slice => "slice",
+            ViewMode::Volume => "volume",
+        }
+    }
+}
+
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct RenderSettings {
     pub width: u32,
@@ -211,6 +235,9 @@ pub struct RenderSettings {
     pub samples: u32,
     pub bisection: u32,
     pub roots: Roots,
+    pub view: ViewMode,
+    /// The volume view's retina side N: N^3 voxels.
+    pub retina: u32,
     /// `None` when the scene says `off`.
     pub silhouette: Option<Color>,
     pub boundary: Option<Color>,

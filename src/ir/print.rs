@@ -10,7 +10,7 @@ use glam::{DMat4, DVec3};
 
 use super::{
     infix, CameraNodes, Context, Field, LightNodes, Looks, MaterialNodes, Node, NodeId, Param,
-    ProjectionNodes, RenderSettings, Scene, Surface, Vec4Nodes,
+    ProjectionNodes, RenderSettings, Scene, Surface, Vec4Nodes, ViewMode,
 };
 
 pub fn print_scene(scene: &Scene) -> String {
@@ -195,4 +195,15 @@ fn print_render(out: &mut String, r: &RenderSettings, looks: &Numbers) {
         highlight(r.silhouette),
         highlight(r.boundary)
     );
+    if r.view == ViewMode::Volume {
+        let volume = &looks.looks.volume;
+        let _ = writeln!(
+            out,
+            "volume retina={} yaw={} pitch={} opacity={}",
+            r.retina,
+            looks.number(volume.yaw),
+            looks.number(volume.pitch),
+            looks.number(volume.opacity)
+        );
+    }
 }

@@ -12,6 +12,13 @@
 //!   `a = tan(fov/2)` (perspective: origin `from`, direction
 //!   `normalize(-back + s right + t up)`) or `a = height/2` (orthographic:
 //!   origin `from + s right + t up`, direction `-back`).
+//! - The volume view's retina (section 2, "The volume view") is an N x N x N
+//!   cube of voxels (i, j, k), cast as one image N wide and N^2 tall: row
+//!   k N + j is voxel row j of layer k, and layer k adds
+//!   `a (2(k + 0.5)/N - 1) over'` to the direction (perspective) or to the
+//!   origin (orthographic) of what would be pixel (i, j) of an N x N slice.
+//!   The term is left out where it is 0, so the middle layer of an odd
+//!   retina is that slice, bit for bit.
 //! - Every direction has unit length, so a ray parameter is a distance.
 
 use glam::{DMat4, DVec4};
@@ -78,7 +85,8 @@ impl Frame {
     }
 }
 
-/// Rays of a `width` x `height` image seen by one camera.
+/// Rays of a `width` x `height` image seen by one camera: a slice view,
+/// or a retina's `layers` layers stacked top to bottom.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct View {
     pub from: DVec4,
@@ -86,6 +94,8 @@ pub struct View {
     projection: Projection,
     pub width: u32,
     pub height: u32,
+    /// 1 for a slice view; N for a retina of side N (`height` = N^2).
+    pub layers: u32,
     /// [`View::half_height`], computed once: every ray and every pixel
     /// footprint needs it, and a tangent per pixel showed in profiles.
     half_height: f64,
@@ -99,11 +109,30 @@ impl View {
             projection: camera.projection,
             width,
             height,
+            layers: 1,
             half_height: match camera.projection {
                 Projection::Perspective { fov } => (fov / 2.0).tan(),
                 Projection::Orthographic { height } => height / 2.0,
             },
         }
+    }
+
+    /// The retina of side `side`: `side` layers of `side` x `side` voxels.
+    pub fn retina(camera: &Camera, side: u32) -> View {
+        View {
+            height: side * side,
+            layers: side,
+            ..View::new(camera, side, side)
+        }
+    }
+
+    pub fn is_retina(&self) -> bool {
+        self.layers > 1
+    }
+
+    /// The rows of one layer: the image's height in a slice view.
+    pub fn layer_height(&self) -> u32 {
+        self.height / self.layers
     }
 
     /// The half-extent `a` of the image plane at distance 1 (perspective)
@@ -116,36 +145,51 @@ impl View {
         matches!(self.projection, Projection::Orthographic { .. })
     }
 
-    /// The image-plane coordinates (s, t) of pixel (i, j)'s centre.
-    pub fn plane_coordinates(&self, i: u32, j: u32) -> (f64, f64) {
-        let (w, h) = (f64::from(self.width), f64::from(self.height));
+    /// The coordinates (s, t, o) of pixel (i, j)'s centre along right, up'
+    /// and over', in units of distance 1 (perspective) or world units
+    /// (orthographic); o is 0 but in a retina's layers.
+    pub fn plane_coordinates(&self, i: u32, j: u32) -> (f64, f64, f64) {
+        let layer_height = self.layer_height();
+        let (w, h) = (f64::from(self.width), f64::from(layer_height));
+        let (layer, row) = (j / layer_height, j % layer_height);
         let a = self.half_height();
         let s = (2.0 * (f64::from(i) + 0.5) / w - 1.0) * a * (w / h);
-        let t = (1.0 - 2.0 * (f64::from(j) + 0.5) / h) * a;
-        (s, t)
+        let t = (1.0 - 2.0 * (f64::from(row) + 0.5) / h) * a;
+        let o = if self.is_retina() {
+            (2.0 * (f64::from(layer) + 0.5) / f64::from(self.layers) - 1.0) * a
+        } else {
+            0.0
+        };
+        (s, t, o)
     }
 
     pub fn ray(&self, i: u32, j: u32) -> Ray {
-        let (s, t) = self.plane_coordinates(i, j);
+        let (s, t, o) = self.plane_coordinates(i, j);
         let Frame {
-            right, up, back, ..
+            right,
+            up,
+            over,
+            back,
         } = self.frame;
+        // Never `+ 0 over`: it could turn a -0 component into +0.
+        let across = |v: DVec4| if o != 0.0 { v + o * over } else { v };
         match self.projection {
             Projection::Perspective { .. } => Ray {
                 origin: self.from,
-                dir: (-back + s * right + t * up).normalize(),
+                dir: across(-back + s * right + t * up).normalize(),
             },
             Projection::Orthographic { .. } => Ray {
-                origin: self.from + s * right + t * up,
+                origin: across(self.from + s * right + t * up),
                 dir: -back,
             },
         }
     }
 
-    /// The width in world units that one pixel covers at distance `depth`
-    /// along a ray: what keeps highlight bands a fixed number of pixels wide.
+    /// The width in world units that one pixel (or voxel) covers at
+    /// distance `depth` along a ray: what keeps highlight bands a fixed
+    /// number of pixels wide.
     pub fn pixel_footprint(&self, depth: f64) -> f64 {
-        let per_unit = 2.0 * self.half_height() / f64::from(self.height);
+        let per_unit = 2.0 * self.half_height() / f64::from(self.layer_height());
         match self.projection {
             Projection::Perspective { .. } => per_unit * depth,
             Projection::Orthographic { .. } => per_unit,

@@ -39,8 +39,10 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::gpu::{Gpu, GpuError, GpuRenderer};
-use super::{BuildProgress, Fields, Overrides, Picture, RenderStats, Renderer};
-use crate::ir::{Camera, Look, LookError, Looks, Scene};
+use super::volume::{self, Retina};
+use super::{BuildProgress, Fields, Overrides, Picture, RenderStats, Renderer, View};
+use crate::check::MAX_RETINA;
+use crate::ir::{Camera, Look, LookError, Looks, RenderSettings, Scene, ViewMode, VolumeLook};
 use crate::tree16::{self, Slice, Tree16, TreeError};
 
 /// Which renderer to use (imp4c's `--backend`).
@@ -162,6 +164,39 @@ pub struct Engine {
     render_time: Duration,
     /// The counts of the last render, when it ran on the CPU.
     cpu_stats: Option<RenderStats>,
+    /// The last retina cast, and what it was cast for.
+    retina: Option<(RetinaKey, Retina)>,
+}
+
+/// Everything a retina's voxels depend on: its rays, the params, the look
+/// but the orbit and opacity, and the settings but the picture's size.
+/// Not the trees: by the rules of [`crate::render`] every tree draws the
+/// same voxels.
+#[derive(Clone, Debug, PartialEq)]
+struct RetinaKey {
+    view: View,
+    params: Vec<f64>,
+    look: Look,
+    settings: RenderSettings,
+}
+
+impl RetinaKey {
+    fn new(view: View, renderer: &Renderer) -> RetinaKey {
+        let prepared = renderer.prepared();
+        RetinaKey {
+            view,
+            params: renderer.params().to_vec(),
+            look: Look {
+                volume: VolumeLook::default(),
+                ..prepared.look.clone()
+            },
+            settings: RenderSettings {
+                width: 0,
+                height: 0,
+                ..prepared.settings
+            },
+        }
+    }
 }
 
 impl Engine {
@@ -208,6 +243,7 @@ impl Engine {
             notes,
             render_time: Duration::ZERO,
             cpu_stats: None,
+            retina: None,
         })
     }
 
@@ -221,7 +257,46 @@ impl Engine {
         height: u32,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<Picture, EngineError> {
-        self.renderer.set_view(camera, width, height);
+        match self.renderer.prepared.settings.view {
+            ViewMode::Slice => self.cast(View::new(camera, width, height), progress),
+            ViewMode::Volume => {
+                let start = Instant::now();
+                let look = self.renderer.prepared.look.clone();
+                let retina = self.retina(camera, progress)?;
+                let picture =
+                    volume::composite(retina, &look.volume, look.background, width, height);
+                self.render_time = start.elapsed();
+                Ok(picture)
+            }
+        }
+    }
+
+    /// The retina that `camera` sees at the settings' side, cast unless
+    /// the last one cast is still right: an orbit, an opacity or a new
+    /// picture size only composites it again.
+    pub fn retina(
+        &mut self,
+        camera: &Camera,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<&Retina, EngineError> {
+        let side = self.renderer.prepared.settings.retina;
+        let key = RetinaKey::new(View::retina(camera, side), &self.renderer);
+        if self.retina.as_ref().map(|(cast, _)| cast) != Some(&key) {
+            // The old retina goes first: two at once could double the memory.
+            self.retina = None;
+            let voxels = self.cast(key.view, progress)?;
+            self.retina = Some((key, Retina::new(side, voxels)));
+        }
+        Ok(&self.retina.as_ref().expect("cast above").1)
+    }
+
+    /// Casts `view`'s rays, a picture or a retina, with the backend rules.
+    fn cast(
+        &mut self,
+        view: View,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<Picture, EngineError> {
+        self.renderer.set_view(view);
         match self.render_on_gpu(progress) {
             Some(Ok(picture)) => Ok(picture),
             Some(Err(error)) => {
@@ -347,6 +422,27 @@ impl Engine {
             self.install_plain_trees(None);
         }
         self.build_in_background();
+    }
+
+    /// Shows the slice view or the volume view from the next render on.
+    pub fn set_view_mode(&mut self, view: ViewMode) {
+        self.renderer.prepared.settings.view = view;
+    }
+
+    /// Sets the volume view's retina side. Panics outside 1 ..=
+    /// [`MAX_RETINA`], which the checker and the flags keep to.
+    pub fn set_retina(&mut self, side: u32) {
+        assert!(
+            (1..=MAX_RETINA).contains(&side),
+            "retina side {side} outside 1..={MAX_RETINA}"
+        );
+        self.renderer.prepared.settings.retina = side;
+    }
+
+    /// Replaces the volume view's orbit (yaw, pitch, in radians), for this
+    /// and every later look; nothing is cast again.
+    pub fn set_orbit(&mut self, yaw: f64, pitch: f64) {
+        self.renderer.set_orbit(yaw, pitch);
     }
 
     /// The camera, lights, materials and rotations of the params set last.

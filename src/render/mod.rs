@@ -82,14 +82,16 @@ pub mod engine;
 mod field;
 pub mod gpu;
 pub mod image;
+pub mod nrrd;
 pub mod roots;
+pub mod volume;
 
 use std::sync::Arc;
 
 use glam::{DVec3, DVec4, Vec3};
 
 use crate::ir::{
-    Camera, Color, Domain, Light, Look, Material, ParamId, RenderSettings, Roots, Scene,
+    Color, Domain, Light, Look, Material, ParamId, RenderSettings, Roots, Scene, ViewMode,
 };
 use crate::tree16::{LevelProgress, Slice, Tree16, TreeError};
 
@@ -210,8 +212,9 @@ pub struct BuildProgress {
     pub level: LevelProgress,
 }
 
-/// Command-line replacements for the scene's render settings.
-#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+/// Command-line replacements for the scene's render settings, and for the
+/// volume view's orbit (yaw, pitch, in radians) and opacity at every frame.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
 pub struct Overrides {
     pub width: Option<u32>,
     pub height: Option<u32>,
@@ -219,6 +222,37 @@ pub struct Overrides {
     pub samples: Option<u32>,
     pub roots: Option<Roots>,
     pub trees: TreeScope,
+    pub view: Option<ViewMode>,
+    pub retina: Option<u32>,
+    pub orbit: Option<(f64, f64)>,
+    pub opacity: Option<f64>,
+}
+
+impl Overrides {
+    /// The scene's settings with these replacements.
+    pub fn settings(&self, scene: &RenderSettings) -> RenderSettings {
+        RenderSettings {
+            width: self.width.unwrap_or(scene.width),
+            height: self.height.unwrap_or(scene.height),
+            tree_depth: self.tree_depth.unwrap_or(scene.tree_depth),
+            samples: self.samples.unwrap_or(scene.samples),
+            roots: self.roots.unwrap_or(scene.roots),
+            view: self.view.unwrap_or(scene.view),
+            retina: self.retina.unwrap_or(scene.retina),
+            ..*scene
+        }
+    }
+
+    /// `look` with the orbit and opacity replaced.
+    pub fn look(&self, mut look: Look) -> Look {
+        if let Some((yaw, pitch)) = self.orbit {
+            (look.volume.yaw, look.volume.pitch) = (yaw, pitch);
+        }
+        if let Some(opacity) = self.opacity {
+            look.volume.opacity = opacity;
+        }
+        look
+    }
 }
 
 /// What a surface's 16-tree covers. Either way the pictures are the same,
@@ -262,6 +296,8 @@ pub struct Renderer {
     /// Counts tree installs, so that a GPU backend knows when to upload them.
     tree_generation: u64,
     scope: TreeScope,
+    /// Applied to every look set ([`Overrides::look`]).
+    overrides: Overrides,
 }
 
 impl Renderer {
@@ -281,13 +317,8 @@ impl Renderer {
         overrides: Overrides,
         progress: &(dyn Fn(BuildProgress) + Sync),
     ) -> Result<Renderer, EngineError> {
-        let look = scene.look(&params)?;
-        let mut settings = scene.render;
-        settings.width = overrides.width.unwrap_or(settings.width);
-        settings.height = overrides.height.unwrap_or(settings.height);
-        settings.tree_depth = overrides.tree_depth.unwrap_or(settings.tree_depth);
-        settings.samples = overrides.samples.unwrap_or(settings.samples);
-        settings.roots = overrides.roots.unwrap_or(settings.roots);
+        let look = overrides.look(scene.look(&params)?);
+        let settings = overrides.settings(&scene.render);
         let fields = Fields {
             compiled: scene
                 .surfaces
@@ -297,7 +328,10 @@ impl Renderer {
             domains: scene.surfaces.iter().map(|s| s.domain).collect(),
             reads: scene.surfaces.iter().map(|s| s.field.params()).collect(),
         };
-        let view = View::new(&look.camera, settings.width, settings.height);
+        let view = match settings.view {
+            ViewMode::Slice => View::new(&look.camera, settings.width, settings.height),
+            ViewMode::Volume => View::retina(&look.camera, settings.retina),
+        };
         let slices = slices(overrides.trees, &view, &look, &fields.domains);
         let trees = fields.build_trees(
             &params,
@@ -326,6 +360,7 @@ impl Renderer {
             params,
             tree_generation: 0,
             scope: overrides.trees,
+            overrides,
         })
     }
 
@@ -404,7 +439,7 @@ impl Renderer {
     /// Replaces the lights, materials, rotations and colours; nothing is
     /// rebuilt. The camera is [`Renderer::set_view`]'s.
     pub fn set_look(&mut self, look: Look) {
-        self.prepared.look = look;
+        self.prepared.look = self.overrides.look(look);
         self.follow_view();
     }
 
@@ -418,14 +453,30 @@ impl Renderer {
         self.tree_generation
     }
 
-    /// Replaces the camera and the image size.
-    pub fn set_view(&mut self, camera: &Camera, width: u32, height: u32) {
-        self.prepared.view = View::new(camera, width, height);
+    /// Replaces the camera and the image size, or the retina.
+    pub fn set_view(&mut self, view: View) {
+        self.prepared.view = view;
         self.follow_view();
     }
 
+    /// The size of the image last cast: a slice view's picture, or a
+    /// retina of side N as N x N^2.
     pub fn size(&self) -> (u32, u32) {
         (self.prepared.view.width, self.prepared.view.height)
+    }
+
+    /// The size of the pictures the settings ask for, in either view.
+    pub fn picture_size(&self) -> (u32, u32) {
+        let settings = &self.prepared.settings;
+        (settings.width, settings.height)
+    }
+
+    /// Replaces the orbit (yaw, pitch, in radians) of this and every
+    /// later look, as `--orbit` does.
+    pub fn set_orbit(&mut self, yaw: f64, pitch: f64) {
+        self.overrides.orbit = Some((yaw, pitch));
+        let look = self.prepared.look.clone();
+        self.prepared.look = self.overrides.look(look);
     }
 
     pub fn prepared(&self) -> &Prepared {
@@ -613,7 +664,8 @@ pub fn distance_to_boundary(domain: &Domain, p: DVec4) -> f64 {
 /// `from` normal to `over`, in the surface's own coordinates (a rotation
 /// keeps the offset n . from), or none.
 fn slices(scope: TreeScope, view: &View, look: &Look, domains: &[Domain]) -> Vec<Option<Slice>> {
-    if scope == TreeScope::Domain {
+    // A retina's rays leave the hyperplane: its trees cover the domain.
+    if scope == TreeScope::Domain || view.is_retina() {
         return vec![None; domains.len()];
     }
     (look.rotations.iter().zip(domains))

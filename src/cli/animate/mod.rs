@@ -32,11 +32,11 @@ use pattern::{Output, Pattern};
 
 use super::params::{param_values, parse_number};
 use super::render::{
-    failure, look_failure, overrides, print_notes, progress_bar, Failure, RenderArgs,
+    failure, look_failure, overrides, print_notes, progress_bar, save, Failure, RenderArgs,
 };
 use crate::diagnostics::Sources;
 use crate::ir::Scene;
-use crate::render::image::{check_writable, write_atomic, write_pfm};
+use crate::render::image::{check_writable, write_pfm};
 use crate::render::Engine;
 
 /// The most frames an animation may have: over 4.5 hours at 60 fps, and
@@ -116,6 +116,13 @@ impl Plan {
         if args.animate.is_empty() {
             return Err(
                 "--frames, --cyclic, --frame-range, --fps and --skip-existing need --animate NAME=A..B"
+                    .to_string(),
+            );
+        }
+        if render.volume.is_some() || render.volume_rgba.is_some() {
+            return Err(
+                "--volume and --volume-rgba write one still's retina, not an animation's: \
+                 render the frame with --set instead"
                     .to_string(),
             );
         }
@@ -334,7 +341,7 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
     let mut engine =
         Engine::new(scene, plan.params(first), overrides, args.backend()).map_err(failure)?;
     print_notes(&mut engine);
-    let (width, height) = engine.renderer().size();
+    let (width, height) = engine.renderer().picture_size();
     let mut writer = output::Writer::start(&plan.output, width, height, plan.fps)
         .map_err(|e| format!("cannot write {}: {e}", output_name(&plan)))?;
     let bar = progress_bar("frames");
@@ -356,8 +363,7 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
             .map_err(|e| format!("cannot write frame {k} of {}: {e}", output_name(&plan)))?;
         if let Some(depth) = &plan.depth {
             let path = depth.path(k);
-            write_atomic(&path, |out| write_pfm(out, &picture))
-                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            save(&path, |out| write_pfm(out, &picture))?;
         }
         bar.inc(1);
         if args.verbose {

@@ -24,13 +24,18 @@ struct Frame {
     origin: vec4<f32>,
     right: vec4<f32>,
     up: vec4<f32>,
+    over: vec4<f32>,
     back: vec4<f32>,
     background: vec4<f32>,
     ambient: vec4<f32>,
     // rgb; w is 1 when the highlight is drawn, 0 when the scene says `off`.
     silhouette: vec4<f32>,
     boundary: vec4<f32>,
+    // The image's size; a retina of side N is N x N^2, its N layers of
+    // N x N voxels one below the other (src/render/camera.rs).
     size: vec2<u32>,
+    // 1 for a slice view, N for a retina.
+    layers: u32,
     // `a` of the camera contract: tan(fov / 2), or height / 2.
     half_height: f32,
     orthographic: u32,
@@ -98,17 +103,31 @@ struct Ray {
 }
 
 // The camera contract (src/render/camera.rs): pixel (i, j), i from the left,
-// j from the top.
+// j from the top; in a retina, row j is row j % N of layer j / N, whose
+// offset along over' is left out where it is 0, as on the CPU.
 fn camera_ray(i: u32, j: u32) -> Ray {
+    let layer_height = frame.size.y / frame.layers;
     let w = f32(frame.size.x);
-    let h = f32(frame.size.y);
+    let h = f32(layer_height);
     let a = frame.half_height;
     let s = (2.0 * (f32(i) + 0.5) / w - 1.0) * a * (w / h);
-    let t = (1.0 - 2.0 * (f32(j) + 0.5) / h) * a;
-    if frame.orthographic == 1u {
-        return Ray(frame.origin + s * frame.right + t * frame.up, -frame.back);
+    let t = (1.0 - 2.0 * (f32(j % layer_height) + 0.5) / h) * a;
+    var o = 0.0;
+    if frame.layers > 1u {
+        o = (2.0 * (f32(j / layer_height) + 0.5) / f32(frame.layers) - 1.0) * a;
     }
-    return Ray(frame.origin, normalize(-frame.back + s * frame.right + t * frame.up));
+    if frame.orthographic == 1u {
+        var origin = frame.origin + s * frame.right + t * frame.up;
+        if o != 0.0 {
+            origin += o * frame.over;
+        }
+        return Ray(origin, -frame.back);
+    }
+    var dir = -frame.back + s * frame.right + t * frame.up;
+    if o != 0.0 {
+        dir += o * frame.over;
+    }
+    return Ray(frame.origin, normalize(dir));
 }
 
 // A ray prepared for slab tests: its reciprocal direction, and which
@@ -477,7 +496,7 @@ fn highlight(shaded: vec3<f32>, n_dot_dir: f32, boundary_distance: f32, band: f3
 }
 
 fn pixel_footprint(depth: f32) -> f32 {
-    let per_unit = 2.0 * frame.half_height / f32(frame.size.y);
+    let per_unit = 2.0 * frame.half_height / f32(frame.size.y / frame.layers);
     return select(per_unit * depth, per_unit, frame.orthographic == 1u);
 }
 

@@ -541,6 +541,7 @@ impl GpuRenderer {
         frame.vec4("origin", view.from);
         frame.vec4("right", view.frame.right);
         frame.vec4("up", view.frame.up);
+        frame.vec4("over", view.frame.over);
         frame.vec4("back", view.frame.back);
         frame.vec4("background", prepared.look.background.extend(0.0));
         frame.vec4("ambient", prepared.look.ambient.extend(0.0));
@@ -552,6 +553,7 @@ impl GpuRenderer {
         frame.vec4("boundary", highlight(settings.boundary));
         frame.u32("size", view.width);
         frame.u32_at("size", 4, view.height);
+        frame.u32("layers", view.layers);
         frame.f32("half_height", view.half_height() as f32);
         frame.u32("orthographic", u32::from(view.is_orthographic()));
         frame.u32("samples", settings.samples);

@@ -11,12 +11,13 @@ use egui::{
     Ui, Vec2,
 };
 
-use super::controls::{drag_kind, key_action, wheel_notches, Action};
+use super::controls::{drag_kind, key_action, wheel_notches, Action, Buttons};
 use super::gizmo;
 use super::session::Session;
 use super::state::Input;
 use super::turn::Plane;
-use crate::check::{MAX_SAMPLES, MAX_TREE_DEPTH};
+use crate::check::{MAX_RETINA, MAX_SAMPLES, MAX_TREE_DEPTH};
+use crate::ir::ViewMode;
 
 /// The side panel's width, in points.
 pub const PANEL_WIDTH: f32 = 300.0;
@@ -64,6 +65,15 @@ fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
         .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
     ui.heading(name);
     ui.add_space(4.0);
+    ui.horizontal(|ui| {
+        ui.label("View (V)");
+        for (mode, label) in [(ViewMode::Slice, "Slice"), (ViewMode::Volume, "Volume")] {
+            if ui.selectable_label(state.view == mode, label).clicked() && state.view != mode {
+                actions.push(Action::Input(Input::SetView(mode)));
+            }
+        }
+    });
+    ui.separator();
 
     if !state.params.is_empty() {
         ui.strong("Params");
@@ -133,6 +143,11 @@ fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
     });
     ui.separator();
 
+    if state.view == ViewMode::Volume {
+        volume_panel(ui, session, actions);
+        ui.separator();
+    }
+
     ui.strong("Render");
     let mut samples = state.samples;
     if ui
@@ -157,6 +172,13 @@ fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
         )
     };
     ui.label(format!("Frame: {}", millis(status.frame_time)));
+    if state.view == ViewMode::Volume {
+        let cast = status.cast.map_or_else(
+            || "…".to_string(),
+            |(side, time)| format!("{side}³ in {}", millis(Some(time))),
+        );
+        ui.label(format!("Last retina cast: {cast}"));
+    }
     ui.label(format!("16-tree build: {}", millis(status.tree_time)));
     ui.separator();
     if ui.button("Save view (F12)").clicked() {
@@ -165,6 +187,51 @@ fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
     for message in status.messages.iter().rev().take(4) {
         ui.small(message);
     }
+}
+
+/// The volume view's settings: the retina side, the orbit, the opacity.
+fn volume_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
+    let state = &session.state;
+    ui.strong("Volume");
+    let mut side = state.retina;
+    if ui
+        .add(
+            egui::Slider::new(&mut side, 1..=MAX_RETINA)
+                .logarithmic(true)
+                .text("retina side"),
+        )
+        .changed()
+    {
+        actions.push(Action::Input(Input::SetRetina(side)));
+    }
+    if let Some((job, _)) = &session.shown {
+        if job.view == ViewMode::Volume && job.retina != state.retina {
+            ui.small(format!("preview: {}³ voxels", job.retina));
+        }
+    }
+    let (yaw, pitch) = state.orbit();
+    egui::Grid::new("orbit").num_columns(2).show(ui, |ui| {
+        // The state clamps the pitch; a range here would clamp a scene's
+        // own steeper pitch as soon as it is shown.
+        let ranges = [-180.0..=180.0, -90.0..=90.0];
+        for (index, (label, range)) in ["yaw", "pitch"].into_iter().zip(ranges).enumerate() {
+            let mut degrees = [yaw, pitch].map(f64::to_degrees);
+            ui.label(label);
+            let drag = egui::DragValue::new(&mut degrees[index])
+                .range(range)
+                .speed(0.5)
+                .fixed_decimals(1)
+                .suffix("°");
+            if ui.add(drag).changed() {
+                actions.push(Action::Input(Input::SetOrbit {
+                    yaw: degrees[0].to_radians(),
+                    pitch: degrees[1].to_radians(),
+                }));
+            }
+            ui.end_row();
+        }
+    });
+    ui.label(format!("Opacity {:.3}", session.look().volume.opacity));
 }
 
 /// The picture area: the picture, the gizmo, the overlays, and the mouse
@@ -185,11 +252,19 @@ fn picture(
         let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
         painter.image(texture.id(), rect, uv, Color32::WHITE);
     }
+    let state = &session.state;
+    let marks = match state.view {
+        ViewMode::Slice => gizmo::axis_marks(&state.frame()),
+        ViewMode::Volume => {
+            let (yaw, pitch) = state.orbit();
+            gizmo::volume_axis_marks(&state.frame(), yaw, pitch)
+        }
+    };
     gizmo::paint(
         &painter,
         rect.left_top() + Vec2::new(56.0, 56.0),
         40.0,
-        &session.state.frame(),
+        marks,
     );
     let overlay = session
         .diagnostics
@@ -217,11 +292,12 @@ fn picture(
         );
     }
 
-    let kind = drag_kind(
-        response.dragged_by(PointerButton::Primary),
-        response.dragged_by(PointerButton::Secondary),
-        ui.input(|i| i.modifiers.shift),
-    );
+    let buttons = Buttons {
+        primary: response.dragged_by(PointerButton::Primary),
+        secondary: response.dragged_by(PointerButton::Secondary),
+        middle: response.dragged_by(PointerButton::Middle),
+    };
+    let kind = drag_kind(buttons, ui.input(|i| i.modifiers), state.view);
     let delta = response.drag_delta();
     if let Some(kind) = kind.filter(|_| delta != Vec2::ZERO) {
         actions.push(Action::Input(Input::Drag {

@@ -4,7 +4,8 @@
 //!
 //! In: the scene file's path and text, the [`Scene`] checked from that
 //! text, the viewer's current [`SavedView`] (camera, param values, picture
-//! size, any samples or tree depth changed in the panel) and the rendered
+//! size, any samples or tree depth changed in the panel, the view mode)
+//! and the rendered
 //! [`Picture`]. Out: the two files, in the scene file's folder, and their
 //! paths ([`save_view`]); or the scene text alone ([`saved_scene_text`]).
 //!
@@ -13,13 +14,14 @@
 //!   except for spliced spans: the camera item is replaced by a freshly
 //!   written block (appended when there is none), each changed param's
 //!   default expression by its value (its range is kept), and the `render`
-//!   block's `width` and `height` (and `samples`, `tree_depth` when given)
-//!   by the view's, added when missing; a `render` block is appended when
-//!   there is none.
+//!   block's `width` and `height` (and `samples`, `tree_depth` when given,
+//!   and `view`, `retina` and `orbit` as [`SavedMode`] says) by the view's,
+//!   added when missing; a `render` block is appended when there is none.
 //! - Every number is written in the shortest form that the lexer reads
 //!   back as the same f64, so the saved camera gives the same frame and
 //!   the saved params the same values, exactly; `fov` is written in
-//!   degrees when `NNdeg` reads back as the same f64, else in radians.
+//!   degrees when `NNdeg` reads back as the same f64, else in radians, and
+//!   so are the orbit's angles.
 //! - The file lies beside the original, so relative imports resolve the
 //!   same. Only params may be defined in imported files (the checker
 //!   allows no scene item there); an imported param whose value changed
@@ -42,7 +44,7 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec4;
 
-use crate::check::{MAX_IMAGE_SIDE, MAX_SAMPLES, MAX_TREE_DEPTH};
+use crate::check::{MAX_IMAGE_SIDE, MAX_RETINA, MAX_SAMPLES, MAX_TREE_DEPTH};
 use crate::ir::{Camera, Param, Projection, Scene};
 use crate::render::image::{write_atomic, write_png};
 use crate::render::Picture;
@@ -63,6 +65,17 @@ pub struct SavedView {
     pub samples: Option<u32>,
     /// Set when the viewer renders with another `tree_depth` than the scene's.
     pub tree_depth: Option<u32>,
+    /// Set when the saved scene must say how the view is shown.
+    pub mode: Option<SavedMode>,
+}
+
+/// How the view is shown, for the saved `render` block.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum SavedMode {
+    /// `view = slice;` (for a scene whose own view is the volume).
+    Slice,
+    /// `view = volume; retina = N; orbit = (YAW, PITCH);`, in radians here.
+    Volume { retina: u32, yaw: f64, pitch: f64 },
 }
 
 /// Why a view cannot be saved as a scene.
@@ -280,7 +293,7 @@ pub fn saved_scene_text(
             for member in members.iter() {
                 if let Member::Assign { key, value } = member {
                     if let Some(i) = missing.iter().position(|(k, _)| *k == key.node) {
-                        edits.push((value.span.range(), missing.remove(i).1.to_string()));
+                        edits.push((value.span.range(), missing.remove(i).1));
                     }
                 }
             }
@@ -340,32 +353,53 @@ fn check_param(param: &Param, value: f64) -> Result<(), SaveError> {
     }
 }
 
-/// The render settings the view fixes, checked against the checker's limits.
-fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, u32)>, SaveError> {
+/// The render settings the view fixes, as text, checked against the
+/// checker's limits.
+fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, String)>, SaveError> {
+    let count = |key: &'static str, value: u32, lo: u32, hi: u32| {
+        if (lo..=hi).contains(&value) {
+            Ok((key, value.to_string()))
+        } else {
+            Err(SaveError::OutOfRange {
+                what: format!("render {key}"),
+                value: f64::from(value),
+                allowed: format!("{lo} ..= {hi}"),
+            })
+        }
+    };
     let mut settings = vec![
-        ("width", view.width, 1, MAX_IMAGE_SIDE),
-        ("height", view.height, 1, MAX_IMAGE_SIDE),
+        count("width", view.width, 1, MAX_IMAGE_SIDE)?,
+        count("height", view.height, 1, MAX_IMAGE_SIDE)?,
     ];
     if let Some(samples) = view.samples {
-        settings.push(("samples", samples, 1, MAX_SAMPLES));
+        settings.push(count("samples", samples, 1, MAX_SAMPLES)?);
     }
     if let Some(depth) = view.tree_depth {
-        settings.push(("tree_depth", depth, 0, MAX_TREE_DEPTH));
+        settings.push(count("tree_depth", depth, 0, MAX_TREE_DEPTH)?);
     }
-    settings
-        .into_iter()
-        .map(|(key, value, lo, hi)| {
-            if (lo..=hi).contains(&value) {
-                Ok((key, value))
-            } else {
-                Err(SaveError::OutOfRange {
-                    what: format!("render {key}"),
-                    value: f64::from(value),
-                    allowed: format!("{lo} ..= {hi}"),
-                })
+    match view.mode {
+        None => {}
+        Some(SavedMode::Slice) => settings.push(("view", "slice".into())),
+        Some(SavedMode::Volume { retina, yaw, pitch }) => {
+            if !yaw.is_finite() {
+                return Err(SaveError::NotFinite {
+                    what: "the orbit's yaw".into(),
+                });
             }
-        })
-        .collect()
+            if !(pitch.abs() < std::f64::consts::FRAC_PI_2) {
+                return Err(SaveError::OutOfRange {
+                    what: "the orbit's pitch".into(),
+                    value: pitch,
+                    allowed: "(-90deg, 90deg)".into(),
+                });
+            }
+            settings.push(("view", "volume".into()));
+            settings.push(count("retina", retina, 1, MAX_RETINA)?);
+            let orbit = format!("({}, {})", signed_angle(yaw), signed_angle(pitch));
+            settings.push(("orbit", orbit));
+        }
+    }
+    Ok(settings)
 }
 
 /// Where and what to insert into the block at `span` (which ends with its
@@ -376,7 +410,7 @@ fn insert_entries(
     source: &str,
     span: Span,
     members: &[Member],
-    entries: &[(&str, u32)],
+    entries: &[(&str, String)],
 ) -> (Range<usize>, String) {
     let close = span.end as usize - 1;
     let line_start = source[..close].rfind('\n').map_or(0, |i| i + 1);
@@ -478,7 +512,7 @@ fn number(x: f64) -> String {
     }
 }
 
-/// An angle in (0, pi) as `NNdeg` with the fewest decimals that the lexer
+/// A positive angle as `NNdeg` with the fewest decimals that the lexer
 /// converts back to exactly `radians`, else in radians.
 fn angle(radians: f64) -> String {
     let degrees = radians.to_degrees();
@@ -488,6 +522,17 @@ fn angle(radians: f64) -> String {
         // What the lexer does with `NNdeg`.
         .find(|text| text.parse::<f64>().is_ok_and(|d| d.to_radians() == radians))
         .map_or_else(|| number(radians), |text| format!("{text}deg"))
+}
+
+/// A finite angle as [`angle`] writes it, negative ones with unary minus.
+fn signed_angle(radians: f64) -> String {
+    if radians == 0.0 {
+        "0".to_string()
+    } else if radians < 0.0 {
+        format!("-{}", angle(-radians))
+    } else {
+        angle(radians)
+    }
 }
 
 #[cfg(test)]
@@ -573,8 +618,8 @@ mod tests {
             let Item::Render { members } = &item.node else {
                 panic!("not a render block")
             };
-            let (range, text) =
-                insert_entries(source, item.span, members, &[("width", 8), ("height", 6)]);
+            let entries = [("width", "8".into()), ("height", "6".into())];
+            let (range, text) = insert_entries(source, item.span, members, &entries);
             let mut result = source.to_string();
             result.replace_range(range, &text);
             result

@@ -10,6 +10,11 @@
 //!   a reduced-resolution preview sized to take about [`PREVIEW_BUDGET`],
 //!   waited for in the same frame (so the picture never lags the mouse by
 //!   a frame); once input has been quiet for [`SETTLE`], the full picture.
+//! - In the volume view, while an input that changes the retina's rays or
+//!   voxels goes on (a 4D turn, the wheel, PageUp/Down, a slider), the
+//!   retina is cast at a reduced side ([`preview_retina`]); an orbit of the
+//!   cube only composites the last retina again, whatever its side, at a
+//!   reduced picture size; quiet, the full side and size.
 //! - A reload that fails keeps the last good scene and picture, shows the
 //!   diagnostics as `imp4 check` words them and prints them on stderr.
 //! - Standard output carries only the `saved PNG_PATH IMP4_PATH` lines.
@@ -20,12 +25,12 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::controls::Action;
-use super::save::{save_view, SavedView};
-use super::state::{Input, ViewState};
+use super::save::{save_view, SavedMode, SavedView};
+use super::state::{DragKind, Input, ViewState};
 use super::worker::{Quality, RenderJob, Reply, Request, Worker};
 use crate::check::{check_file, Checked};
 use crate::diagnostics::{colors, render as render_diagnostics, render_colored, Problem, Sources};
-use crate::ir::{Look, Scene};
+use crate::ir::{Look, Scene, ViewMode};
 use crate::render::Picture;
 
 /// What a preview frame may cost.
@@ -48,6 +53,22 @@ pub fn preview_size(area: [u32; 2], seconds_per_pixel: f64) -> [u32; 2] {
         1
     };
     area.map(|side| side.div_ceil(divisor))
+}
+
+/// The smallest preview retina side (or the full side, when smaller).
+pub const MIN_PREVIEW_RETINA: u32 = 16;
+
+/// The preview retina side for a full side `full` at a measured
+/// `seconds_per_voxel`: the side whose cube of voxels is cast within
+/// [`PREVIEW_BUDGET`], within [`MIN_PREVIEW_RETINA`] and `full`; `full`
+/// before anything is measured.
+pub fn preview_retina(full: u32, seconds_per_voxel: f64) -> u32 {
+    let side = (PREVIEW_BUDGET.as_secs_f64() / seconds_per_voxel).cbrt();
+    if side.is_finite() {
+        (side as u32).clamp(MIN_PREVIEW_RETINA.min(full), full)
+    } else {
+        full
+    }
 }
 
 /// A checked scene ready for the viewer, or the report of why not.
@@ -125,7 +146,10 @@ pub fn load(path: &Path) -> Result<Loaded, NotLoaded> {
 #[derive(Default)]
 pub struct Status {
     pub backend: String,
+    /// The last full picture's time, all of it.
     pub frame_time: Option<Duration>,
+    /// The side and cast time of the last retina cast, preview or full.
+    pub cast: Option<(u32, Duration)>,
     pub tree_time: Option<Duration>,
     /// Notes from the engine and the last save, newest last.
     pub messages: Vec<String>,
@@ -158,12 +182,33 @@ pub struct Session {
     /// Set when `shown` changed since the window last took it.
     pub fresh: bool,
     last_input: Option<Instant>,
-    /// Measured render cost, for sizing previews.
-    seconds_per_pixel: f64,
+    /// The last input that changes the retina's voxels.
+    last_cast_input: Option<Instant>,
+    costs: Costs,
     saving: bool,
     pub quit: bool,
     /// The files the last check read, to watch.
     watched: Vec<PathBuf>,
+}
+
+/// Measured render costs, for sizing previews; 0 before any measure.
+#[derive(Default)]
+struct Costs {
+    /// A slice view's picture.
+    seconds_per_pixel: f64,
+    /// Compositing a retina, per picture pixel.
+    composite_seconds_per_pixel: f64,
+    /// Casting a retina.
+    seconds_per_voxel: f64,
+}
+
+/// Halfway from the old measure to the new one, to smooth out noise.
+fn smoothed(old: &mut f64, measured: f64) {
+    *old = if *old == 0.0 {
+        measured
+    } else {
+        0.5 * (*old + measured)
+    };
 }
 
 /// What the render thread was last told besides jobs.
@@ -195,7 +240,8 @@ impl Session {
             shown: None,
             fresh: false,
             last_input: None,
-            seconds_per_pixel: 0.0,
+            last_cast_input: None,
+            costs: Costs::default(),
             saving: false,
             quit: false,
         };
@@ -241,7 +287,7 @@ impl Session {
     fn follow_look(&mut self, params: &[f64]) -> bool {
         match self.scene.look(params) {
             Ok(look) => {
-                self.state.set_home(look.camera);
+                self.state.set_home(&look);
                 self.look = look;
                 if self.look_failed {
                     self.status.failure = None;
@@ -283,16 +329,35 @@ impl Session {
     pub fn act(&mut self, action: Action, area: [u32; 2]) {
         match action {
             Action::Input(input) => {
-                // Continuous inputs preview; steps (keys, buttons) draw in full.
+                // Continuous inputs preview; steps (keys, buttons) draw in
+                // full, but for the retina, which a held PageUp would
+                // otherwise cast in full at every repeat.
                 let continuous = matches!(
                     input,
                     Input::Drag { .. }
                         | Input::Wheel { .. }
                         | Input::SetParam { .. }
                         | Input::SetAngle { .. }
+                        | Input::SetOrbit { .. }
+                        | Input::SetRetina(_)
                 );
+                let casts = matches!(
+                    input,
+                    Input::Drag {
+                        kind: DragKind::Orbit | DragKind::Turn4,
+                        ..
+                    } | Input::Wheel { .. }
+                        | Input::Hyperplane { .. }
+                        | Input::SetParam { .. }
+                        | Input::SetAngle { .. }
+                        | Input::SetRetina(_)
+                );
+                let now = Instant::now();
                 if continuous {
-                    self.last_input = Some(Instant::now());
+                    self.last_input = Some(now);
+                }
+                if casts {
+                    self.last_cast_input = Some(now);
                 }
                 self.state.apply(input);
             }
@@ -355,8 +420,10 @@ impl Session {
         if area[0] == 0 || area[1] == 0 {
             return None;
         }
-        let interacting = self.last_input.is_some_and(|t| t.elapsed() < SETTLE);
-        let job = self.job(area, interacting);
+        let recent = |input: Option<Instant>| input.is_some_and(|t| t.elapsed() < SETTLE);
+        let casting = recent(self.last_cast_input);
+        let interacting = casting || recent(self.last_input);
+        let job = self.job(area, interacting, casting);
         if self.requested != Some(job) {
             self.requested = Some(job);
             self.worker.send(Request::Render(job));
@@ -368,22 +435,46 @@ impl Session {
     }
 
     /// The job for the current state: a preview while interacting (when
-    /// the full picture would be slow), else the full picture.
-    fn job(&self, area: [u32; 2], interacting: bool) -> RenderJob {
+    /// the full picture would be slow), else the full picture. In the
+    /// volume view, while `casting` the retina side is reduced too, and
+    /// while only orbiting it stays what it was.
+    fn job(&self, area: [u32; 2], interacting: bool, casting: bool) -> RenderJob {
+        let view = self.state.view;
         let full = RenderJob {
             camera: self.state.camera(),
             width: area[0],
             height: area[1],
             quality: Quality::Full,
+            view,
+            retina: self.state.retina,
+            orbit: self.state.orbit(),
             version: self.version,
         };
-        let [width, height] = preview_size(area, self.seconds_per_pixel);
-        if !interacting || [width, height] == area {
+        if !interacting {
+            return full;
+        }
+        let (picture_cost, retina) = match view {
+            ViewMode::Slice => (self.costs.seconds_per_pixel, full.retina),
+            ViewMode::Volume if casting => (
+                self.costs.composite_seconds_per_pixel,
+                preview_retina(full.retina, self.costs.seconds_per_voxel),
+            ),
+            ViewMode::Volume => (
+                self.costs.composite_seconds_per_pixel,
+                // The retina cast last, so that the orbit only composites.
+                self.requested
+                    .filter(|job| job.view == ViewMode::Volume)
+                    .map_or(full.retina, |job| job.retina.min(full.retina)),
+            ),
+        };
+        let [width, height] = preview_size(area, picture_cost);
+        if [width, height] == area && retina == full.retina {
             return full;
         }
         RenderJob {
             width,
             height,
+            retina,
             quality: Quality::Preview,
             ..full
         }
@@ -417,14 +508,32 @@ impl Session {
                 eprintln!("{note}");
                 self.status.messages.push(note);
             }
-            Reply::Picture { job, picture, time } => {
-                let pixels = f64::from(job.width) * f64::from(job.height);
-                let measured = time.as_secs_f64() / pixels.max(1.0);
-                self.seconds_per_pixel = if self.seconds_per_pixel == 0.0 {
-                    measured
-                } else {
-                    0.5 * (self.seconds_per_pixel + measured)
-                };
+            Reply::Picture {
+                job,
+                picture,
+                time,
+                cast,
+            } => {
+                let pixels = (f64::from(job.width) * f64::from(job.height)).max(1.0);
+                match job.view {
+                    ViewMode::Slice => smoothed(
+                        &mut self.costs.seconds_per_pixel,
+                        time.as_secs_f64() / pixels,
+                    ),
+                    ViewMode::Volume => {
+                        let cast_time = cast.unwrap_or_default();
+                        let composite = time.saturating_sub(cast_time).as_secs_f64() / pixels;
+                        smoothed(&mut self.costs.composite_seconds_per_pixel, composite);
+                        if let Some(cast) = cast {
+                            let voxels = f64::from(job.retina).powi(3);
+                            smoothed(
+                                &mut self.costs.seconds_per_voxel,
+                                cast.as_secs_f64() / voxels,
+                            );
+                            self.status.cast = Some((job.retina, cast));
+                        }
+                    }
+                }
                 if job.quality == Quality::Full {
                     self.status.frame_time = Some(time);
                 }
@@ -463,11 +572,19 @@ impl Session {
             return;
         }
         self.saving = true;
-        let job = RenderJob {
-            quality: Quality::Full,
-            ..self.job(area, false)
-        };
+        let job = self.job(area, false, false);
         let (samples, tree_depth) = self.state.setting_overrides();
+        let mode = match job.view {
+            ViewMode::Volume => Some(SavedMode::Volume {
+                retina: job.retina,
+                yaw: job.orbit.0,
+                pitch: job.orbit.1,
+            }),
+            // A scene that says `volume` must say `slice` to be seen so.
+            ViewMode::Slice => {
+                (self.scene.render.view != ViewMode::Slice).then_some(SavedMode::Slice)
+            }
+        };
         let view = SavedView {
             camera: job.camera,
             params: self.state.param_values(),
@@ -475,6 +592,7 @@ impl Session {
             height: job.height,
             samples,
             tree_depth,
+            mode,
         };
         let path = self.path.clone();
         let source = self.source.clone();
@@ -491,4 +609,21 @@ impl Session {
 /// Problems as stderr shows them: coloured as `--color` says.
 fn for_stderr(sources: &Sources, problems: &[Problem]) -> String {
     render_colored(sources, problems, colors(std::io::stderr().is_terminal()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_preview_retina_is_cast_within_the_budget_between_its_limits() {
+        let budget = PREVIEW_BUDGET.as_secs_f64();
+        // 40^3 voxels fit the budget.
+        assert_eq!(preview_retina(128, budget / 64_000.0 * 1.000_001), 39);
+        assert_eq!(preview_retina(128, budget / 65_000.0), 40);
+        assert_eq!(preview_retina(128, 1.0), MIN_PREVIEW_RETINA);
+        assert_eq!(preview_retina(128, 1e-12), 128);
+        assert_eq!(preview_retina(8, 1.0), 8, "never above the full side");
+        assert_eq!(preview_retina(128, 0.0), 128, "nothing measured yet");
+    }
 }

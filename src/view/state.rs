@@ -18,13 +18,23 @@
 //!   by [`ZOOM_PER_NOTCH`] per notch up; PageUp and PageDown move `to` and
 //!   `from` along over' by [`HYPERPLANE_STEP`] of the camera's reach.
 //! - The rotation stays in SO(4) (det +1) however many turns it takes.
-//! - A reload keeps the turn, the hyperplane shift, the zoom, and every
-//!   param whose name is still there (clamped into its new range).
+//! - The view starts as the scene's `view` and V toggles it. In the
+//!   volume view a plain left drag (cube orbit) turns the orbit camera
+//!   instead: yaw by `-dx`, pitch by `dy`, so that the cube turns with the
+//!   hand as in the slice view's orbit, the pitch kept within
+//!   [`PITCH_LIMIT`]; the (right, back), (up, back) turn moves to a middle
+//!   or Ctrl drag. The orbit is the look's plus the user's turn of it, as
+//!   the camera is the scene's camera turned.
+//! - A reload keeps the turn, the hyperplane shift, the zoom, the orbit's
+//!   turn, and every param whose name is still there (clamped into its
+//!   new range); the view and the retina side when the user changed them.
+
+use std::f64::consts::{PI, TAU};
 
 use glam::{DMat4, DVec4};
 
 use super::turn::{self, Plane};
-use crate::ir::{Camera, Projection, Scene};
+use crate::ir::{Camera, Look, Projection, Scene, ViewMode};
 use crate::render::Frame;
 
 /// Radians of turn per point of mouse motion: half a turn across about
@@ -37,6 +47,9 @@ pub const ZOOM_PER_NOTCH: f64 = 0.9;
 pub const HYPERPLANE_STEP: f64 = 0.02;
 /// The zoom stays within these factors of the scene's own.
 const ZOOM_LIMITS: (f64, f64) = (1e-3, 1e3);
+/// A cube orbit keeps the pitch within this of level (89 degrees): the
+/// orbit camera's `up` is the cube's y, so it cannot look straight down.
+pub const PITCH_LIMIT: f64 = 89.0 * PI / 180.0;
 
 /// A param as the panel shows it.
 #[derive(Clone, Debug, PartialEq)]
@@ -63,13 +76,16 @@ impl ParamSlider {
     }
 }
 
-/// The two kinds of mouse drag.
+/// The kinds of mouse drag.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum DragKind {
-    /// Left drag: turns (right, back) and (up, back).
+    /// Left drag in the slice view, middle or Ctrl drag in both: turns
+    /// (right, back) and (up, back).
     Orbit,
     /// Right drag or Shift with left drag: turns (right, over) and (up, over).
     Turn4,
+    /// Left drag in the volume view: turns the orbit camera round the cube.
+    Cube,
 }
 
 /// One thing the user did, already in the viewer's terms.
@@ -109,6 +125,16 @@ pub enum Input {
     },
     SetSamples(u32),
     SetTreeDepth(u32),
+    /// V: the slice view to the volume view and back.
+    ToggleView,
+    SetView(ViewMode),
+    /// The volume view's retina side.
+    SetRetina(u32),
+    /// The orbit's yaw and pitch in radians, the pitch clamped as a drag's.
+    SetOrbit {
+        yaw: f64,
+        pitch: f64,
+    },
 }
 
 /// The whole state the window draws and the renderer reads.
@@ -127,6 +153,15 @@ pub struct ViewState {
     pub tree_depth: u32,
     scene_samples: u32,
     scene_tree_depth: u32,
+    pub view: ViewMode,
+    scene_view: ViewMode,
+    /// The volume view's retina side when the picture is full.
+    pub retina: u32,
+    scene_retina: u32,
+    /// The look's orbit (yaw, pitch), which the params may drive.
+    home_orbit: (f64, f64),
+    /// What the user's cube orbit adds to it.
+    orbit_turn: (f64, f64),
 }
 
 impl ViewState {
@@ -141,6 +176,12 @@ impl ViewState {
             tree_depth: scene.render.tree_depth,
             scene_samples: scene.render.samples,
             scene_tree_depth: scene.render.tree_depth,
+            view: scene.render.view,
+            scene_view: scene.render.view,
+            retina: scene.render.retina,
+            scene_retina: scene.render.retina,
+            home_orbit: orbit_of(&scene.default_look()),
+            orbit_turn: (0.0, 0.0),
         }
     }
 
@@ -152,6 +193,7 @@ impl ViewState {
         next.rotation = self.rotation;
         next.shift = self.shift;
         next.zoom = self.zoom;
+        next.orbit_turn = self.orbit_turn;
         for slider in &mut next.params {
             if let Some(old) = self.params.iter().find(|p| p.name == slider.name) {
                 slider.value = old.value.clamp(slider.range.0, slider.range.1);
@@ -163,13 +205,33 @@ impl ViewState {
         if self.tree_depth != self.scene_tree_depth {
             next.tree_depth = self.tree_depth;
         }
+        if self.view != self.scene_view {
+            next.view = self.view;
+        }
+        if self.retina != self.scene_retina {
+            next.retina = self.retina;
+        }
         next
     }
 
-    /// Takes the scene's camera at new param values (params may drive
-    /// it); the turn, shift and zoom stay, relative to it.
-    pub fn set_home(&mut self, camera: Camera) {
-        self.home = camera;
+    /// Takes the scene's camera and orbit at new param values (params may
+    /// drive them); the turn, shift, zoom and orbit turn stay, relative to
+    /// them.
+    pub fn set_home(&mut self, look: &Look) {
+        self.home = look.camera;
+        self.home_orbit = orbit_of(look);
+    }
+
+    /// The volume view's orbit (yaw, pitch) in radians: the yaw in (-pi,
+    /// pi], the pitch within [`PITCH_LIMIT`] (or the look's own pitch, if
+    /// that is steeper), strictly inside (-pi/2, pi/2) as the checker
+    /// wants it. An unturned orbit is the look's, exactly.
+    pub fn orbit(&self) -> (f64, f64) {
+        let (yaw, pitch) = self.home_orbit;
+        (
+            wrap_angle(yaw + self.orbit_turn.0),
+            clamp_pitch(pitch + self.orbit_turn.1, pitch),
+        )
     }
 
     /// The current frame as a matrix, columns (right, up', over', back).
@@ -238,10 +300,21 @@ impl ViewState {
 
     pub fn apply(&mut self, input: Input) {
         match input {
+            Input::Drag {
+                kind: DragKind::Cube,
+                dx,
+                dy,
+            } => {
+                let (yaw, pitch) = self.orbit();
+                self.set_orbit(
+                    yaw - dx * DRAG_RADIANS_PER_POINT,
+                    pitch + dy * DRAG_RADIANS_PER_POINT,
+                );
+            }
             Input::Drag { kind, dx, dy } => {
                 let (horizontal, vertical) = match kind {
-                    DragKind::Orbit => (Plane::RightBack, Plane::UpBack),
                     DragKind::Turn4 => (Plane::RightOver, Plane::UpOver),
+                    _ => (Plane::RightBack, Plane::UpBack),
                 };
                 self.turn(horizontal, dx * DRAG_RADIANS_PER_POINT);
                 self.turn(vertical, -dy * DRAG_RADIANS_PER_POINT);
@@ -264,6 +337,7 @@ impl ViewState {
                 self.rotation = DMat4::IDENTITY;
                 self.shift = DVec4::ZERO;
                 self.zoom = 1.0;
+                self.orbit_turn = (0.0, 0.0);
             }
             Input::TurnBy { plane, angle } => self.turn(plane, angle),
             Input::SetAngle { plane, angle } => {
@@ -284,6 +358,24 @@ impl ViewState {
             }
             Input::SetSamples(samples) => self.samples = samples,
             Input::SetTreeDepth(depth) => self.tree_depth = depth,
+            Input::ToggleView => {
+                self.view = match self.view {
+                    ViewMode::Slice => ViewMode::Volume,
+                    ViewMode::Volume => ViewMode::Slice,
+                }
+            }
+            Input::SetView(view) => self.view = view,
+            Input::SetRetina(side) => self.retina = side,
+            Input::SetOrbit { yaw, pitch } => self.set_orbit(yaw, pitch),
+        }
+    }
+
+    /// Turns the orbit to (yaw, pitch), the pitch clamped as [`ViewState::orbit`]
+    /// says; non-finite angles change nothing.
+    fn set_orbit(&mut self, yaw: f64, pitch: f64) {
+        if yaw.is_finite() && pitch.is_finite() {
+            let home = self.home_orbit;
+            self.orbit_turn = (yaw - home.0, clamp_pitch(pitch, home.1) - home.1);
         }
     }
 
@@ -293,6 +385,29 @@ impl ViewState {
             self.rotation = turn::orthonormalize(self.rotation * turn::givens(plane, angle));
         }
     }
+}
+
+fn orbit_of(look: &Look) -> (f64, f64) {
+    (look.volume.yaw, look.volume.pitch)
+}
+
+/// `angle` in (-pi, pi], unchanged when it is already.
+fn wrap_angle(angle: f64) -> f64 {
+    if angle > -PI && angle <= PI {
+        return angle;
+    }
+    let wrapped = (angle + PI).rem_euclid(TAU) - PI;
+    if wrapped == -PI {
+        PI
+    } else {
+        wrapped
+    }
+}
+
+/// `pitch` within [`PITCH_LIMIT`], or within the look's own pitch `home`
+/// where that is steeper (the checker allows up to 90 degrees, open).
+fn clamp_pitch(pitch: f64, home: f64) -> f64 {
+    pitch.clamp(home.min(-PITCH_LIMIT), home.max(PITCH_LIMIT))
 }
 
 #[cfg(test)]
@@ -560,5 +675,123 @@ mod tests {
             "the scene's new tree depth is taken"
         );
         assert_eq!(reloaded.setting_overrides(), (Some(77), None));
+    }
+
+    fn cube_drag(view: &mut ViewState, dx: f64, dy: f64) {
+        view.apply(Input::Drag {
+            kind: DragKind::Cube,
+            dx,
+            dy,
+        });
+    }
+
+    const VOLUME: &str = "render { samples = 40; tree_depth = 3; view = volume; retina = 24; \
+        orbit = (30deg, 20deg); }";
+
+    #[test]
+    fn v_toggles_the_view_which_starts_as_the_scene_s() {
+        let mut view = state();
+        assert_eq!(view.view, ViewMode::Slice);
+        view.apply(Input::ToggleView);
+        assert_eq!(view.view, ViewMode::Volume);
+        view.apply(Input::ToggleView);
+        assert_eq!(view.view, ViewMode::Slice);
+        let volume = ViewState::new(&scene(
+            &BALL.replace("render { samples = 40; tree_depth = 3; }", VOLUME),
+        ));
+        assert_eq!((volume.view, volume.retina), (ViewMode::Volume, 24));
+        assert_eq!(volume.orbit(), (30f64.to_radians(), 20f64.to_radians()));
+    }
+
+    #[test]
+    fn a_cube_drag_turns_the_orbit_with_the_hand_and_not_the_4d_camera() {
+        let mut view = state();
+        let (yaw, pitch) = view.orbit();
+        let camera = view.camera();
+        cube_drag(&mut view, 10.0, 0.0);
+        let step = 10.0 * DRAG_RADIANS_PER_POINT;
+        // Dragging right brings the eye round to the left: the yaw falls.
+        assert!((view.orbit().0 - (yaw - step)).abs() < 1e-12);
+        assert_eq!(view.orbit().1, pitch);
+        // Dragging down raises the eye, so the cube's top turns towards it.
+        cube_drag(&mut view, 0.0, 10.0);
+        assert!((view.orbit().1 - (pitch + step)).abs() < 1e-12);
+        assert_eq!(view.camera(), camera, "the 4D camera stays");
+        view.apply(Input::Reset);
+        assert_eq!(view.orbit(), (yaw, pitch));
+    }
+
+    #[test]
+    fn the_pitch_stays_inside_a_quarter_turn_and_the_yaw_wraps() {
+        let mut view = state();
+        cube_drag(&mut view, 0.0, 1e4);
+        assert_eq!(view.orbit().1, PITCH_LIMIT);
+        cube_drag(&mut view, 0.0, -1.0);
+        assert!(view.orbit().1 < PITCH_LIMIT, "no wind-up past the limit");
+        cube_drag(&mut view, 0.0, -1e5);
+        assert_eq!(view.orbit().1, -PITCH_LIMIT);
+        cube_drag(&mut view, 1e4, 0.0);
+        let yaw = view.orbit().0;
+        assert!(yaw > -PI && yaw <= PI, "{yaw}");
+        view.apply(Input::SetOrbit {
+            yaw: 3.0 * PI,
+            pitch: 2.0,
+        });
+        assert_eq!(view.orbit().1, PITCH_LIMIT);
+        assert!((view.orbit().0 - PI).abs() < 1e-12);
+        view.apply(Input::SetOrbit {
+            yaw: f64::NAN,
+            pitch: 0.0,
+        });
+        assert_eq!(view.orbit().1, PITCH_LIMIT, "NaN changes nothing");
+        // A scene's own steeper pitch is kept, and only dragged back.
+        let mut steep = ViewState::new(&scene(&BALL.replace(
+            "render { samples = 40; tree_depth = 3; }",
+            "render { orbit = (0, 89.5deg); }",
+        )));
+        assert_eq!(steep.orbit().1, 89.5f64.to_radians());
+        cube_drag(&mut steep, 0.0, 50.0);
+        assert_eq!(steep.orbit().1, 89.5f64.to_radians());
+    }
+
+    #[test]
+    fn middle_and_ctrl_drags_keep_the_right_back_turn_in_the_volume_view() {
+        let mut slice = state();
+        let mut volume = state();
+        volume.apply(Input::ToggleView);
+        for view in [&mut slice, &mut volume] {
+            view.apply(Input::Drag {
+                kind: DragKind::Orbit,
+                dx: 12.0,
+                dy: -3.0,
+            });
+        }
+        assert_eq!(volume.camera(), slice.camera());
+        assert_eq!(volume.orbit(), slice.orbit());
+    }
+
+    #[test]
+    fn the_orbit_follows_the_look_and_a_reload_keeps_the_user_s_view() {
+        let source = BALL.replace(
+            "render { samples = 40; tree_depth = 3; }",
+            "render { orbit = (r, 0); retina = 24; }",
+        );
+        let s = scene(&source);
+        let mut view = ViewState::new(&s);
+        assert_eq!(view.orbit(), (0.5, 0.0));
+        cube_drag(&mut view, -10.0, 0.0);
+        view.set_home(&s.look(&[0.8, 2.0]).unwrap());
+        assert!(
+            (view.orbit().0 - 0.9).abs() < 1e-12,
+            "the turn stays relative"
+        );
+        view.apply(Input::ToggleView);
+        view.apply(Input::SetRetina(40));
+        let reloaded = view.reloaded(&scene(&source.replace("retina = 24", "retina = 20")));
+        assert_eq!(reloaded.view, ViewMode::Volume);
+        assert_eq!(reloaded.retina, 40);
+        assert!((reloaded.orbit().0 - 0.6).abs() < 1e-12);
+        let untouched = ViewState::new(&s).reloaded(&scene(&source.replace("24", "20")));
+        assert_eq!((untouched.view, untouched.retina), (ViewMode::Slice, 20));
     }
 }

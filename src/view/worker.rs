@@ -9,6 +9,8 @@
 //! a save always renders its own picture at full quality; once the
 //! [`Worker`] stops, the thread makes no more renders but finishes the
 //! request in hand and any waiting save, drops its engine and ends.
+//! A volume view's render says whether it cast the retina and how long
+//! that took (an orbit or a new size only composites the last one).
 //!
 //! Why stopping waits: the graphics driver (Mesa's lavapipe, say) is
 //! unloaded when the last engine is dropped, and a process that exits
@@ -21,7 +23,7 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crate::ir::{Camera, Scene};
+use crate::ir::{Camera, Scene, ViewMode};
 use crate::render::engine::{Backend, Engine, EngineError};
 use crate::render::{Overrides, Picture};
 
@@ -41,6 +43,11 @@ pub struct RenderJob {
     pub width: u32,
     pub height: u32,
     pub quality: Quality,
+    pub view: ViewMode,
+    /// The volume view's retina side.
+    pub retina: u32,
+    /// The volume view's orbit (yaw, pitch), in radians.
+    pub orbit: (f64, f64),
     /// The session's count of param, setting and scene changes: a job asks
     /// for the picture of that version.
     pub version: u64,
@@ -80,6 +87,8 @@ pub enum Reply {
         job: RenderJob,
         picture: Picture,
         time: Duration,
+        /// The part of `time` spent casting the retina, when one was cast.
+        cast: Option<Duration>,
     },
     /// The full-depth trees are in, built in this long.
     Trees(Duration),
@@ -261,11 +270,16 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
         Request::Render(job) => {
             if let Some(engine) = engine {
                 let start = Instant::now();
-                match engine.render(&job.camera, job.width, job.height, &|_| {}) {
-                    Ok(picture) => reply(Reply::Picture {
+                let rendered = cast_retina(engine, &job).and_then(|cast| {
+                    let picture = engine.render(&job.camera, job.width, job.height, &|_| {})?;
+                    Ok((picture, cast))
+                });
+                match rendered {
+                    Ok((picture, cast)) => reply(Reply::Picture {
                         job,
                         picture,
                         time: start.elapsed(),
+                        cast,
                     }),
                     Err(error) => reply(Reply::Failed(error.to_string())),
                 }
@@ -285,6 +299,7 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
                 )));
                 return;
             };
+            set_view(engine, &job);
             let saved = engine
                 .finish_trees()
                 .map_err(EngineError::from)
@@ -294,4 +309,25 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
             reply(Reply::Saved(saved));
         }
     }
+}
+
+/// Shows `job`'s view, retina side and orbit from the next render on.
+fn set_view(engine: &mut Engine, job: &RenderJob) {
+    engine.set_view_mode(job.view);
+    engine.set_retina(job.retina);
+    engine.set_orbit(job.orbit.0, job.orbit.1);
+}
+
+/// Sets `job`'s view and, in the volume view, casts its retina unless the
+/// engine's last one is still right; returns how long a cast took.
+fn cast_retina(engine: &mut Engine, job: &RenderJob) -> Result<Option<Duration>, EngineError> {
+    set_view(engine, job);
+    if job.view == ViewMode::Slice {
+        return Ok(None);
+    }
+    let start = Instant::now();
+    // A cast reports progress (rows or tiles); reusing the last retina does not.
+    let cast = AtomicBool::new(false);
+    engine.retina(&job.camera, &|_| cast.store(true, Ordering::Relaxed))?;
+    Ok(cast.into_inner().then(|| start.elapsed()))
 }

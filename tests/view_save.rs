@@ -10,11 +10,12 @@ use std::process::Command;
 
 use glam::{DMat4, DVec4};
 use imp4::check::{check_file, check_source};
-use imp4::ir::{Camera, Projection, Scene};
+use imp4::ir::{Camera, Projection, Scene, ViewMode};
 use imp4::render::image::png_bytes;
+use imp4::render::engine::{Backend, Engine};
 use imp4::render::{Frame, Overrides, Picture, Renderer};
 use imp4::view::save::{
-    next_free_paths, save_view, saved_scene_text, view_paths, SaveError, SavedView,
+    next_free_paths, save_view, saved_scene_text, view_paths, SaveError, SavedMode, SavedView,
 };
 
 mod common;
@@ -81,6 +82,7 @@ fn turned_view(scene: &Scene) -> SavedView {
         height: 117,
         samples: None,
         tree_depth: None,
+        mode: None,
     }
 }
 
@@ -122,7 +124,18 @@ fn assert_saved(saved: &Path, original: &Scene, view: &SavedView) {
     render.height = view.height;
     render.samples = view.samples.unwrap_or(render.samples);
     render.tree_depth = view.tree_depth.unwrap_or(render.tree_depth);
+    let mut volume = original.look(&view.params).unwrap().volume;
+    match view.mode {
+        None => {}
+        Some(SavedMode::Slice) => render.view = ViewMode::Slice,
+        Some(SavedMode::Volume { retina, yaw, pitch }) => {
+            render.view = ViewMode::Volume;
+            render.retina = retina;
+            (volume.yaw, volume.pitch) = (yaw, pitch);
+        }
+    }
     assert_eq!(scene.render, render, "{name}: render settings");
+    assert_eq!(scene.default_look().volume, volume, "{name}: the orbit");
 
     // Params may drive the look: the saved defaults are the view's params.
     let (look, original_look) = (scene.default_look(), original.look(&view.params).unwrap());
@@ -205,6 +218,7 @@ fn every_example_saves_a_scene_that_fixes_the_view() {
             height: scene.render.height,
             samples: None,
             tree_depth: None,
+            mode: None,
         };
         let text = save_and_check(&copy, &unchanged);
         // Only the camera block and the render size are rewritten (and
@@ -449,6 +463,89 @@ fn imp4c_reproduces_the_saved_png() {
         String::from_utf8_lossy(&output.stderr)
     );
     assert_eq!(fs::read(out).unwrap(), fs::read(png).unwrap());
+}
+
+/// The volume view end to end: the saved scene says `view = volume`, the
+/// retina side and the orbit, and `imp4c` composites the same PNG from it.
+#[test]
+fn imp4c_reproduces_a_saved_volume_view() {
+    let folder = tempfile::tempdir().unwrap();
+    let source = fs::read_to_string(common::root().join("examples/tiger.imp4")).unwrap();
+    let path = write(folder.path(), "tiger.imp4", &source);
+    let scene = checked(&path);
+    let (yaw, pitch) = (-0.7, 0.4321);
+    let view = SavedView {
+        width: 40,
+        height: 30,
+        samples: Some(40),
+        tree_depth: Some(3),
+        mode: Some(SavedMode::Volume {
+            retina: 12,
+            yaw,
+            pitch,
+        }),
+        ..turned_view(&scene)
+    };
+    let overrides = Overrides {
+        tree_depth: view.tree_depth,
+        samples: view.samples,
+        view: Some(ViewMode::Volume),
+        retina: Some(12),
+        orbit: Some((yaw, pitch)),
+        ..Overrides::default()
+    };
+    let mut engine = Engine::new(&scene, view.params.clone(), overrides, Backend::Cpu).unwrap();
+    let picture = engine
+        .render(&view.camera, view.width, view.height, &|_| {})
+        .unwrap();
+    let (png, imp4) = save_view(&path, &source, &scene, &view, &picture).unwrap();
+    assert_saved(&imp4, &scene, &view);
+    let text = fs::read_to_string(&imp4).unwrap();
+    assert!(
+        text.contains("view = volume;") && text.contains("retina = 12;"),
+        "{text}"
+    );
+    assert!(text.contains("orbit = (-40.1"), "{text}");
+    let out = folder.path().join("again.png");
+    let output = Command::new(env!("CARGO_BIN_EXE_imp4c"))
+        .args([imp4.as_os_str(), "-o".as_ref(), out.as_os_str()])
+        .args(["--backend", "cpu"])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert_eq!(fs::read(out).unwrap(), fs::read(png).unwrap());
+}
+
+#[test]
+fn a_volume_scene_seen_as_a_slice_saves_view_slice_and_a_bad_orbit_is_refused() {
+    let source = fs::read_to_string(common::root().join("examples/hypersphere.imp4"))
+        .unwrap()
+        .replacen("render {", "render { view = volume; retina = 8;", 1);
+    let folder = tempfile::tempdir().unwrap();
+    let path = write(folder.path(), "ball.imp4", &source);
+    let scene = checked(&path);
+    let view = SavedView {
+        mode: Some(SavedMode::Slice),
+        ..turned_view(&scene)
+    };
+    let text = save_and_check(&path, &view);
+    assert!(text.contains("view = slice;"), "{text}");
+    let steep = SavedView {
+        mode: Some(SavedMode::Volume {
+            retina: 8,
+            yaw: 0.0,
+            pitch: std::f64::consts::FRAC_PI_2,
+        }),
+        ..turned_view(&scene)
+    };
+    assert!(matches!(
+        saved_scene_text(&source, &scene, &steep),
+        Err(SaveError::OutOfRange { .. })
+    ));
 }
 
 fn file_names(folder: &Path) -> Vec<String> {

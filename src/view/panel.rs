@@ -204,11 +204,17 @@ fn volume_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
     {
         actions.push(Action::Input(Input::SetRetina(side)));
     }
-    if let Some((job, _)) = &session.shown {
-        if job.view == ViewMode::Volume && job.retina != state.retina {
-            ui.small(format!("preview: {}³ voxels", job.retina));
-        }
-    }
+    // Always a line, so that the panel does not jump when a preview shows.
+    let shown = session
+        .shown
+        .as_ref()
+        .filter(|(job, _)| job.view == ViewMode::Volume)
+        .map(|(job, _)| job.retina);
+    ui.small(match shown {
+        Some(side) if side != state.retina => format!("shown at {side}³ voxels (preview)"),
+        Some(side) => format!("shown at {side}³ voxels"),
+        None => "…".to_string(),
+    });
     let (yaw, pitch) = state.orbit();
     egui::Grid::new("orbit").num_columns(2).show(ui, |ui| {
         // The state clamps the pitch; a range here would clamp a scene's

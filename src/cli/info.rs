@@ -153,13 +153,14 @@ struct RenderInfo {
     view: &'static str,
     retina: u32,
     /// Yaw and pitch, in degrees, as `--orbit` takes them.
-    orbit: [f64; 2],
+    orbit_degrees: [f64; 2],
     opacity: f64,
 }
 
 /// Each part of the scene that params may drive, with the params it reads:
 /// per surface (in scene order) its field `f`, `rotate` and `material`,
-/// then the camera, each light (1-based), `ambient` and `background`.
+/// then the camera, each light (1-based), `ambient`, `background`, and
+/// the volume view's `orbit` and `opacity`.
 fn parts(scene: &Scene) -> Vec<(String, Vec<ParamId>)> {
     let looks = &scene.looks;
     let reads = |roots: &[NodeId]| looks.context.params_of(roots);
@@ -207,6 +208,9 @@ fn parts(scene: &Scene) -> Vec<(String, Vec<ParamId>)> {
     }
     parts.push(("ambient".to_string(), reads(&looks.ambient)));
     parts.push(("background".to_string(), reads(&looks.background)));
+    let volume = &looks.volume;
+    parts.push(("orbit".to_string(), reads(&[volume.yaw, volume.pitch])));
+    parts.push(("opacity".to_string(), reads(&[volume.opacity])));
     parts
 }
 
@@ -316,7 +320,7 @@ impl Info {
                 background: look.background.to_array(),
                 view: render.view.word(),
                 retina: render.retina,
-                orbit: [look.volume.yaw.to_degrees(), look.volume.pitch.to_degrees()],
+                orbit_degrees: [look.volume.yaw.to_degrees(), look.volume.pitch.to_degrees()],
                 opacity: look.volume.opacity,
             },
         }
@@ -434,8 +438,15 @@ impl Info {
             ("background", rgb(&r.background)),
             ("view", r.view.into()),
             ("retina", r.retina.to_string()),
-            ("orbit", format!("({}deg, {}deg)", r.orbit[0], r.orbit[1])),
-            ("opacity", r.opacity.to_string()),
+            (
+                "orbit",
+                format!(
+                    "({}deg, {}deg)",
+                    number(r.orbit_degrees[0]),
+                    number(r.orbit_degrees[1])
+                ),
+            ),
+            ("opacity", number(r.opacity)),
         ];
         table(&mut out, rows.map(|(k, v)| vec![k.into(), v]).into());
         out

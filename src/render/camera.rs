@@ -23,6 +23,7 @@
 
 use glam::{DMat4, DVec4};
 
+use super::{ROOT_TOLERANCE, ROOT_TOLERANCE_RELATIVE};
 use crate::ir::{Camera, Projection};
 
 /// A ray `origin + t dir`, `t >= 0`, with `|dir| = 1`.
@@ -183,6 +184,12 @@ impl View {
                 dir: -back,
             },
         }
+    }
+
+    /// The bracket length below which a root at distance about `t` is
+    /// refined no further (`crate::render`'s rules).
+    pub fn root_tolerance(&self, t: f64) -> f64 {
+        (ROOT_TOLERANCE * self.pixel_footprint(t)).min(ROOT_TOLERANCE_RELATIVE * t.max(1.0))
     }
 
     /// The width in world units that one pixel (or voxel) covers at

@@ -29,7 +29,7 @@ use rayon::prelude::*;
 use super::roots::{certified_root, refine, sign_change, RayField};
 use super::{
     distance_to_boundary, highlight, shade, slab_range, FieldEvaluator, Picture, Prepared,
-    PreparedSurface, Ray, RenderStats, Slabs, INTERVAL_GUARD, ROOT_TOLERANCE,
+    PreparedSurface, Ray, RenderStats, Slabs, INTERVAL_GUARD,
 };
 use crate::ir::{Color, Roots};
 use crate::tree16::{self, kept_before, Cell};
@@ -400,7 +400,7 @@ impl<'a> Sampler<'a> {
                 return ControlFlow::Break(None);
             }
             let t_b = self.sample_t(k + 1);
-            let tolerance = || ROOT_TOLERANCE * self.prepared.view.pixel_footprint(t_a);
+            let tolerance = || self.prepared.view.root_tolerance(t_a);
             let root = match settings.roots {
                 Roots::Sampled => {
                     let (a, b) = self.ends(f, k);

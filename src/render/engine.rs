@@ -296,7 +296,7 @@ impl Engine {
         view: View,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<Picture, EngineError> {
-        self.renderer.set_view(view);
+        self.renderer.set_rays(view);
         match self.render_on_gpu(progress) {
             Some(Ok(picture)) => Ok(picture),
             Some(Err(error)) => {

@@ -64,8 +64,9 @@
 //!   halving where that is slower than halving), and the final bracket's midpoint
 //!   is the hit. Before each step, the bracket stops being refined once
 //!   its length `hi - lo` is at most the tolerance
-//!   `ROOT_TOLERANCE * view.pixel_footprint(t_a)` ([`ROOT_TOLERANCE`],
-//!   [`View::pixel_footprint`], t_a the chosen interval's start), and a
+//!   `min(ROOT_TOLERANCE * view.pixel_footprint(t_a),
+//!   ROOT_TOLERANCE_RELATIVE * max(t_a, 1))` ([`View::root_tolerance`],
+//!   t_a the chosen interval's start), and a
 //!   step that lands on F = 0 exactly returns that point. The rules read
 //!   only the interval, the view and the settings, so the tree depth
 //!   cannot change them (a tree may only spare a certified search a false
@@ -91,7 +92,7 @@ use std::sync::Arc;
 use glam::{DVec3, DVec4, Vec3};
 
 use crate::ir::{
-    Color, Domain, Light, Look, Material, ParamId, RenderSettings, Roots, Scene, ViewMode,
+    Camera, Color, Domain, Light, Look, Material, ParamId, RenderSettings, Roots, Scene, ViewMode,
 };
 use crate::tree16::{LevelProgress, Slice, Tree16, TreeError};
 
@@ -124,6 +125,14 @@ pub const INTERVAL_GUARD: f64 = 1.0 / 16.0;
 /// 1e-5 for 40 degrees at 36 rows. A tolerance ten times finer costs about
 /// three halvings of a certified part, and a step or two of refinement.
 pub const ROOT_TOLERANCE: f64 = 1.0 / 1024.0;
+
+/// The most the bracket length may be, relative to its distance (or 1,
+/// nearer than that): a small picture's pixels, and a small retina's
+/// voxels, are wide, and their depths are data (a retina's NRRD volume).
+/// With it a hit is within 1e-4 of the root at distances up to 13, at any
+/// resolution; it tightens only pictures under 128 tan(fov/2) rows (47 at
+/// 40 degrees), where [`ROOT_TOLERANCE`] alone is coarser.
+pub const ROOT_TOLERANCE_RELATIVE: f64 = 1.0 / 65536.0;
 
 /// Evaluates one surface's F and its gradient in the surface's own
 /// coordinates. Each rayon worker owns one per surface (its scratch).
@@ -453,8 +462,13 @@ impl Renderer {
         self.tree_generation
     }
 
-    /// Replaces the camera and the image size, or the retina.
-    pub fn set_view(&mut self, view: View) {
+    /// Replaces the camera and the image size.
+    pub fn set_view(&mut self, camera: &Camera, width: u32, height: u32) {
+        self.set_rays(View::new(camera, width, height));
+    }
+
+    /// Replaces the rays to cast: a slice view's or a retina's.
+    pub fn set_rays(&mut self, view: View) {
         self.prepared.view = view;
         self.follow_view();
     }

@@ -42,7 +42,9 @@ use std::path::Path;
 use crate::deriv::gradient;
 use crate::ir::{Axis, BinaryOp, Field, NodeId, Scene, UnaryOp};
 use crate::render::roots::{MAX_PARTS, MAX_SPLITS};
-use crate::render::{BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE, SILHOUETTE_COS};
+use crate::render::{
+    BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE, ROOT_TOLERANCE_RELATIVE, SILHOUETTE_COS,
+};
 use crate::tree16::MAX_DEPTH as MAX_TREE_DEPTH;
 
 use super::emit::{Body, Expr, Language, Operand, Place, Prec, Scope, Split};
@@ -144,6 +146,7 @@ fn scene_part(scene: &Scene, source: Option<&Path>, intervals: Intervals) -> Str
         ("BOUNDARY_PIXELS", BOUNDARY_PIXELS),
         ("INTERVAL_GUARD", INTERVAL_GUARD),
         ("ROOT_TOLERANCE", ROOT_TOLERANCE),
+        ("ROOT_TOLERANCE_RELATIVE", ROOT_TOLERANCE_RELATIVE),
     ];
     for (name, value) in rules {
         w.line(&format!("const {name}: f32 = {:?};", value as f32));

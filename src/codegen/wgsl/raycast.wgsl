@@ -5,7 +5,7 @@
 //
 // The generator (src/codegen/wgsl/mod.rs) puts in front of this file what
 // depends on the scene: the constants SURFACE_COUNT, LIGHT_SLOTS, PARAM_SLOTS,
-// SILHOUETTE_COS, BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE,
+// SILHOUETTE_COS, BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE, ROOT_TOLERANCE_RELATIVE,
 // MAX_TREE_DEPTH, MAX_SPLITS and MAX_PARTS, and the functions
 // `field_value(surface, p)` and `field_gradient(surface, p)` (and, in the
 // module of certified pipelines, `field_interval(surface, lo, hi)`), which
@@ -260,7 +260,7 @@ fn scan_leaf(scan: ptr<function, Scan>, t0: f32, t1: f32) {
             (*scan).last_f = f_b;
             let a = vec2<f32>(t_a, f_a);
             let b = vec2<f32>(t_b, f_b);
-            let tolerance = ROOT_TOLERANCE * pixel_footprint(t_a);
+            let tolerance = root_tolerance(t_a);
             var root = NO_ROOT;
             if CERTIFIED {
                 root = certified_root(scan, a, b, tolerance);
@@ -493,6 +493,11 @@ fn highlight(shaded: vec3<f32>, n_dot_dir: f32, boundary_distance: f32, band: f3
         color = mix(color, frame.boundary.rgb, weight);
     }
     return color;
+}
+
+// View::root_tolerance.
+fn root_tolerance(t: f32) -> f32 {
+    return min(ROOT_TOLERANCE * pixel_footprint(t), ROOT_TOLERANCE_RELATIVE * max(t, 1.0));
 }
 
 fn pixel_footprint(depth: f32) -> f32 {

@@ -105,6 +105,56 @@ fn an_empty_4096_picture_keeps_16_bytes_a_pixel_on_the_gpu() {
     empty_picture_within_the_allowance("gpu");
 }
 
+/// The same empty scene in the volume view: a retina of 256^3 voxels,
+/// written as NRRD depths, against a retina of 8^3, both composited at
+/// 16 x 16. The retina keeps 16 bytes a voxel, within the 20 allowed.
+#[cfg(target_os = "linux")]
+fn empty_retina_within_the_allowance(backend: &str) {
+    if backend == "gpu" && common::gpu_or_skip().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let scene = format!(
+        "{}/tests/hostile/empty_4096.imp4",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let run = |side: &str| {
+        let mut args = vec![scene.as_str(), "--backend", backend, "--view", "volume"];
+        args.extend(["--width", "16", "--height", "16", "--retina", side]);
+        args.extend(["-o", "out.png", "--volume", "out.nrrd"]);
+        let (peak, success, stderr) = imp4c_peak_rss(&args, dir.path());
+        assert!(success, "{backend}: {stderr}");
+        peak
+    };
+    let baseline = run("8");
+    let full = run("256");
+    let voxels = 256 * 256 * 256;
+    let per_voxel = full.saturating_sub(baseline) as f64 / voxels as f64;
+    eprintln!(
+        "{backend}: peak RSS {} MB with a 256^3 retina, {} MB with 8^3: {per_voxel:.1} bytes a voxel",
+        full >> 20,
+        baseline >> 20
+    );
+    assert!(
+        full <= baseline + allowance(voxels),
+        "{backend}: {per_voxel:.1} bytes a voxel over the baseline"
+    );
+    let nrrd = std::fs::metadata(dir.path().join("out.nrrd")).unwrap().len();
+    assert!(nrrd > 4 * voxels && nrrd < 4 * voxels + 1024, "{nrrd} bytes");
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn an_empty_256_retina_keeps_16_bytes_a_voxel_on_the_cpu() {
+    empty_retina_within_the_allowance("cpu");
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn an_empty_256_retina_keeps_16_bytes_a_voxel_on_the_gpu() {
+    empty_retina_within_the_allowance("gpu");
+}
+
 #[test]
 fn a_picture_is_16_bytes_a_pixel() {
     assert_eq!(Picture::BYTES_PER_PIXEL, 16);

@@ -318,26 +318,32 @@ fn run(
     bar.finish_and_clear();
     print_notes(&mut engine);
     if args.verbose {
-        if volume {
-            let side = engine.renderer().prepared().settings.retina;
-            eprintln!("volume view: a retina of {side}^3 voxels, composited at {width}x{height}");
-        }
+        // In the volume view the counts are the retina's, its rays voxels.
+        let side = engine.renderer().prepared().settings.retina;
+        let (what, composited, unit) = match volume {
+            true => (
+                format!("a {side}^3 retina"),
+                format!(", composited at {width}x{height}"),
+                "voxel",
+            ),
+            false => (format!("{width}x{height}"), String::new(), "pixel"),
+        };
         if let Some(stats) = engine.cpu_stats() {
-            let per_pixel = |count: u64| count as f64 / stats.rays.max(1) as f64;
+            let per_ray = |count: u64| count as f64 / stats.rays.max(1) as f64;
             let enclosures = if stats.enclosures > 0 {
-                format!(", {:.1} interval evaluations", per_pixel(stats.enclosures))
+                format!(", {:.1} interval evaluations", per_ray(stats.enclosures))
             } else {
                 String::new()
             };
             eprintln!(
-                "rendered {width}x{height} on the CPU in {:.3?} ({} hits, {:.1} F evaluations{enclosures} per pixel)",
+                "rendered {what} on the CPU{composited} in {:.3?} ({} hits, {:.1} F evaluations{enclosures} per {unit})",
                 engine.render_time(),
                 stats.hits,
-                per_pixel(stats.evaluations),
+                per_ray(stats.evaluations),
             );
         } else if let Some(gpu) = engine.gpu() {
             eprintln!(
-                "GPU pipeline created in {:.3?}; rendered {width}x{height} on the GPU in {:.3?}",
+                "GPU pipeline created in {:.3?}; rendered {what} on the GPU in {:.3?}{composited}",
                 gpu.times().pipeline,
                 gpu.times().render
             );

@@ -11,8 +11,8 @@ use std::process::Command;
 use glam::{DMat4, DVec4};
 use imp4::check::{check_file, check_source};
 use imp4::ir::{Camera, Projection, Scene, ViewMode};
-use imp4::render::image::png_bytes;
 use imp4::render::engine::{Backend, Engine};
+use imp4::render::image::png_bytes;
 use imp4::render::{Frame, Overrides, Picture, Renderer};
 use imp4::view::save::{
     next_free_paths, save_view, saved_scene_text, view_paths, SaveError, SavedMode, SavedView,

@@ -120,5 +120,7 @@ fn the_volume_view_orbits_without_casting_and_v_goes_back_to_the_slice() {
     });
 
     session.act(Action::Input(Input::ToggleView), AREA);
-    settle(&mut session, "the slice view", |job| job.view == ViewMode::Slice);
+    settle(&mut session, "the slice view", |job| {
+        job.view == ViewMode::Slice
+    });
 }

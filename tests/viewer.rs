@@ -7,7 +7,8 @@
 //! right of the picture. A quarter-turn orbit (left drag to the right)
 //! brings the eye round to -x, so the ball is straight ahead; a
 //! quarter-turn 4D turn (right drag) makes over' = -e_x, so the slice is
-//! x = 0 and misses the ball.
+//! x = 0 and misses the ball. V shows the volume view: a retina cube with
+//! its grey outline, which a left drag turns.
 
 mod common;
 
@@ -140,6 +141,20 @@ impl Viewer {
         }
     }
 
+    /// Takes screenshots until one satisfies `wanted`, failing after two
+    /// minutes; returns that one.
+    fn until_shot(&self, what: &str, wanted: impl Fn(&Screenshot) -> bool) -> Screenshot {
+        let deadline = Instant::now() + Duration::from_secs(120);
+        loop {
+            let shot = Screenshot::take(&self.display, &self.window);
+            if wanted(&shot) {
+                return shot;
+            }
+            assert!(Instant::now() < deadline, "{what}: never seen");
+            std::thread::sleep(Duration::from_millis(300));
+        }
+    }
+
     /// Waits for a line on `stream` that satisfies `wanted`.
     fn wait_line(stream: &Receiver<String>, wanted: impl Fn(&str) -> bool, what: &str) -> String {
         let deadline = Instant::now() + Duration::from_secs(60);
@@ -212,6 +227,38 @@ fn ball(shot: &Screenshot) -> (usize, f64) {
         }
     }
     (count, sum / count.max(1) as f64 / f64::from(width))
+}
+
+/// The picture area's pixels, but the gizmo's corner.
+fn picture_pixels(shot: &Screenshot) -> impl Iterator<Item = (u32, u32)> + '_ {
+    (0..240.min(shot.height))
+        .flat_map(move |y| (0..320.min(shot.width)).map(move |x| (x, y)))
+        .filter(|&(x, y)| x >= 110 || y >= 110)
+}
+
+/// How many pixels of the picture are the volume view's outline: a light
+/// grey (0.6 of white over the black background, about 203 in sRGB).
+fn outline(shot: &Screenshot) -> usize {
+    picture_pixels(shot)
+        .filter(|&(x, y)| {
+            let [r, g, b] = shot.pixel(x, y);
+            let (lo, hi) = (r.min(g).min(b), r.max(g).max(b));
+            lo > 120 && hi - lo < 12
+        })
+        .count()
+}
+
+/// The fraction of the picture's pixels that differ between two shots.
+fn changed(a: &Screenshot, b: &Screenshot) -> f64 {
+    let (mut count, mut differ) = (0, 0);
+    for (x, y) in picture_pixels(a) {
+        count += 1;
+        let (p, q) = (a.pixel(x, y), b.pixel(x, y));
+        if p.iter().zip(&q).any(|(p, q)| p.abs_diff(*q) > 24) {
+            differ += 1;
+        }
+    }
+    f64::from(differ) / f64::from(count.max(1))
 }
 
 fn scene_folder() -> tempfile::TempDir {
@@ -336,6 +383,71 @@ fn edits_reload_errors_keep_the_window_and_a_fix_recovers() {
         "recovery",
     );
     viewer.until("the fix shows", |count, _| count > 200 && count < after);
+    viewer.quit("q");
+}
+
+#[test]
+fn v_shows_the_volume_view_a_left_drag_orbits_it_and_its_save_is_reproduced() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let Some(display) = Display::start() else {
+        return;
+    };
+    let folder = tempfile::tempdir().unwrap();
+    let scene = folder.path().join("ball.imp4");
+    // A small retina: CI's lavapipe casts it on two cores.
+    std::fs::write(
+        &scene,
+        BALL.replace("tree_depth = 4;", "tree_depth = 4; retina = 24;"),
+    )
+    .unwrap();
+    let viewer = Viewer::start(&display, &scene);
+    let on_the_right = |count: usize, column: f64| count > 200 && column > 0.65;
+    let slice = viewer.until_shot("the ball on the right", |shot| {
+        let (count, column) = ball(shot);
+        on_the_right(count, column)
+    });
+    assert!(outline(&slice) < 50, "no cube in the slice view");
+
+    viewer.key("v");
+    let cube = viewer.until_shot("V shows the cube's outline", |shot| outline(shot) > 300);
+    viewer.drag("1", 60);
+    let turned = viewer.until_shot("a left drag turns the cube", |shot| {
+        outline(shot) > 300 && changed(shot, &cube) > 0.01
+    });
+
+    viewer.key("F12");
+    let line = Viewer::wait_line(&viewer.stdout, |l| l.starts_with("saved "), "saved ...");
+    let png = folder.path().join("ball-view-001.png");
+    let saved = folder.path().join("ball-view-001.imp4");
+    assert_eq!(line, format!("saved {} {}", png.display(), saved.display()));
+    let text = std::fs::read_to_string(&saved).unwrap();
+    assert!(
+        text.contains("view = volume;") && text.contains("orbit = ("),
+        "{text}"
+    );
+    let reproduced = folder.path().join("x.png");
+    let status = Command::new(env!("CARGO_BIN_EXE_imp4c"))
+        .arg(&saved)
+        .args(["--backend", "gpu", "-o"])
+        .arg(&reproduced)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let (a, b) = (
+        common::viewer::read_png(&png),
+        common::viewer::read_png(&reproduced),
+    );
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let close = a.pixels_within(&b, 2);
+    assert!(close >= 0.99, "{:.4} of the pixels agree", close);
+    assert!(outline(&a) > 300, "the saved PNG is the volume view");
+    assert!(
+        changed(&a, &turned) < 0.05,
+        "the saved PNG is what was shown"
+    );
+
+    viewer.key("v");
+    viewer.until("V goes back to the slice", on_the_right);
     viewer.quit("q");
 }
 

@@ -386,7 +386,7 @@ fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, String)>, Save
                     what: "the orbit's yaw".into(),
                 });
             }
-            if !(pitch.abs() < std::f64::consts::FRAC_PI_2) {
+            if pitch.is_nan() || pitch.abs() >= std::f64::consts::FRAC_PI_2 {
                 return Err(SaveError::OutOfRange {
                     what: "the orbit's pitch".into(),
                     value: pitch,

@@ -487,7 +487,7 @@ impl Session {
             let Some(reply) = self.worker.recv_timeout(left) else {
                 return;
             };
-            let done = matches!(&reply, Reply::Picture { job: j, .. } if *j == job);
+            let done = matches!(&reply, Reply::Picture { job: j, .. } if **j == job);
             self.take(reply);
             if done {
                 return;
@@ -537,7 +537,7 @@ impl Session {
                 if job.quality == Quality::Full {
                     self.status.frame_time = Some(time);
                 }
-                self.shown = Some((job, picture));
+                self.shown = Some((*job, picture));
                 self.fresh = true;
             }
             Reply::Trees(time) => self.status.tree_time = Some(time),

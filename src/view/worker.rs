@@ -84,7 +84,8 @@ pub enum Reply {
     /// A note or warning of the engine's (a fallback to the CPU, say).
     Note(String),
     Picture {
-        job: RenderJob,
+        /// Boxed: a camera is large beside the other replies.
+        job: Box<RenderJob>,
         picture: Picture,
         time: Duration,
         /// The part of `time` spent casting the retina, when one was cast.
@@ -276,7 +277,7 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
                 });
                 match rendered {
                     Ok((picture, cast)) => reply(Reply::Picture {
-                        job,
+                        job: Box::new(job),
                         picture,
                         time: start.elapsed(),
                         cast,

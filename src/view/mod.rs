@@ -1,9 +1,10 @@
 //! `imp4 view`: the interactive viewer, a winit window with a wgpu surface
 //! and egui panels over the shared [`crate::render`] engine.
 //!
-//! In: a scene file. Out: a window that turns the camera in the six planes
-//! of R^4, drags params, reloads the scene when it is saved, and saves the
-//! view as a PNG and a scene that reproduces it.
+//! In: a scene file. Out: a window that shows the slice or the volume
+//! view, turns the camera in the six planes of R^4 (and the volume view's
+//! orbit camera round its cube), drags params, reloads the scene when it
+//! is saved, and saves the view as a PNG and a scene that reproduces it.
 //!
 //! What holds: the state ([`state`]) is a plain struct updated by pure
 //! functions of the user's inputs and tested without a window; the window

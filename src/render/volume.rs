@@ -52,6 +52,9 @@ const OPAQUE: f64 = 1.0 / 1024.0;
 pub struct Retina {
     side: u32,
     voxels: Picture,
+    /// The corners of the box of voxels around every hit, in the grid
+    /// coordinates of [`march`] (None without hits): rays walk only it.
+    occupied: Option<(DVec3, DVec3)>,
 }
 
 impl Retina {
@@ -65,7 +68,22 @@ impl Retina {
             voxels.width,
             voxels.height
         );
-        Retina { side, voxels }
+        let n = side as usize;
+        let occupied = (voxels.depth.iter().enumerate())
+            .filter(|(_, t)| t.is_finite())
+            .map(|(index, _)| {
+                let voxel = [index % n, index / n % n, index / (n * n)];
+                DVec3::from_array(voxel.map(|c| c as f64))
+            })
+            .fold(None, |bounds: Option<(DVec3, DVec3)>, voxel| match bounds {
+                Some((lo, hi)) => Some((lo.min(voxel), hi.max(voxel + 1.0))),
+                None => Some((voxel, voxel + 1.0)),
+            });
+        Retina {
+            side,
+            voxels,
+            occupied,
+        }
     }
 
     /// N: the retina has N^3 voxels.
@@ -230,9 +248,11 @@ fn march(
     log_clear: f64,
     background: Color,
 ) -> (Color, f32) {
-    let n = f64::from(retina.side);
+    let Some((lo, hi)) = retina.occupied else {
+        return (background, f32::INFINITY);
+    };
     // Grid coordinates: voxel (i, j, k) is the unit cube at (i, j, k).
-    let half = n / 2.0;
+    let half = f64::from(retina.side) / 2.0;
     let origin = DVec3::new(
         (eye.x + 1.0) * half,
         (1.0 - eye.y) * half,
@@ -240,14 +260,15 @@ fn march(
     );
     let step = DVec3::new(dir.x * half, -dir.y * half, dir.z * half);
     let inverse = step.recip();
-    let (a, b) = (-origin * inverse, (DVec3::splat(n) - origin) * inverse);
+    let (a, b) = ((lo - origin) * inverse, (hi - origin) * inverse);
     let (enter, exit) = (a.min(b).max_element().max(0.0), a.max(b).min_element());
-    if !(enter < exit) {
+    // False for a NaN too.
+    let crosses = enter < exit;
+    if !crosses {
         return (background, f32::INFINITY);
     }
     let start = origin + step * enter;
-    let last = DVec3::splat(n - 1.0);
-    let mut voxel = start.floor().clamp(DVec3::ZERO, last);
+    let mut voxel = start.floor().clamp(lo, hi - 1.0);
     let sign = step.signum();
     let next_plane = voxel + (sign.max(DVec3::ZERO));
     // The ray parameter where each axis's next voxel boundary is crossed.
@@ -261,7 +282,6 @@ fn march(
     let mut color = DVec3::ZERO;
     let mut clear = 1.0;
     let mut first_depth = f32::INFINITY;
-    let side = retina.side;
     loop {
         let leave = t_next.min_element().min(exit);
         let index = retina.index(voxel.x as u32, voxel.y as u32, voxel.z as u32);
@@ -291,7 +311,7 @@ fn march(
             2
         };
         voxel[axis] += sign[axis];
-        if voxel[axis] < 0.0 || voxel[axis] >= f64::from(side) {
+        if voxel[axis] < lo[axis] || voxel[axis] >= hi[axis] {
             break;
         }
         t_next[axis] += t_delta[axis];

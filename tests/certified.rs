@@ -6,25 +6,14 @@
 mod common;
 
 use glam::DVec4;
-use imp4::check::check_file;
 use imp4::ir::{Roots, Scene};
 use imp4::render::{Overrides, Picture, Ray, Renderer};
 
-use common::{render_on, Backend};
-
-fn scene(text: &str) -> Scene {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("scene.imp4");
-    std::fs::write(&path, text).unwrap();
-    check_file(&path)
-        .unwrap()
-        .scene
-        .expect("the test scene checks")
-}
+use common::{render_on, scene_of, Backend};
 
 /// `f` seen from (0, 0, 0, 5) at 96 x 72 with the default settings.
 fn seen(f: &str) -> Scene {
-    scene(&format!(
+    scene_of(&format!(
         "surface s {{ f(x, y, z, w) = {f}; domain = box(-2, 2); }}
 camera {{ from = (0, 0, 0, 5); to = (0, 0, 0, 0); }}
 light point {{ position = (0, 0, 0, 5); color = rgb(1, 1, 1); }}
@@ -131,7 +120,7 @@ fn thinner_shell(backend: Backend) {
 /// w = 0, which the camera looks into: every ray that meets that sphere
 /// touches 0 there and never crosses it.
 fn tangent_everywhere(backend: Backend) {
-    let scene = scene(
+    let scene = scene_of(
         "surface s { f(x, y, z, w) = (x^2 + y^2 + z^2 - 1)^2 + w^2; domain = box(-2, 2); }
 camera { from = (0, 0, 5, 0); to = (0, 0, 0, 0); over = (0, 0, 0, 1); }
 light point { position = (0, 0, 5, 0); color = rgb(1, 1, 1); }
@@ -152,7 +141,7 @@ render { width = 96; height = 72; }",
 /// A hypersphere touching the camera's hyperplane z = 0 at one point: the
 /// ray through it (the middle pixel of an odd-sized image) touches 0.
 fn touching_the_hyperplane(backend: Backend) {
-    let scene = scene(
+    let scene = scene_of(
         "surface s { f(x, y, z, w) = x^2 + y^2 + (z - 1)^2 + w^2 - 1; domain = box(-2, 2); }
 camera { from = (0, 0, 0, 5); to = (0, 0, 0, 0); }
 light point { position = (0, 0, 0, 5); color = rgb(1, 1, 1); }
@@ -195,7 +184,7 @@ fn thin_handle(backend: Backend) {
             a.x, a.y, d.x, d.y
         )
     };
-    let scene = scene(&format!(
+    let scene = scene_of(&format!(
         "// The squared distance to the bar from (0, 0, 0, 0.03) to (dx, dy, 0, 0.03)
 // (l2 its length squared), less its radius squared.
 fn bar(x: float, y: float, z: float, w: float, dx: float, dy: float, l2: float) -> float {{

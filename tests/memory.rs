@@ -47,6 +47,21 @@ fn imp4c_peak_rss(args: &[&str], dir: &Path) -> (u64, bool, String) {
     )
 }
 
+/// The peak RSS of `imp4c` on an empty scene (tests/hostile/empty_4096.imp4,
+/// nothing hit) on `backend` with `args`, run in `dir`, which must succeed.
+#[cfg(target_os = "linux")]
+fn empty_scene_peak_rss(backend: &str, args: &[&str], dir: &Path) -> u64 {
+    let scene = format!(
+        "{}/tests/hostile/empty_4096.imp4",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut all = vec![scene.as_str(), "--backend", backend];
+    all.extend(args);
+    let (peak, success, stderr) = imp4c_peak_rss(&all, dir);
+    assert!(success, "{backend}: {stderr}");
+    peak
+}
+
 /// The allowance over a tiny render of the same scene: 20 bytes a pixel
 /// (the picture keeps 16) and 16 MB of slack for allocator and driver noise.
 fn allowance(pixels: u64) -> u64 {
@@ -61,19 +76,12 @@ fn empty_picture_within_the_allowance(backend: &str) {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let scene = format!(
-        "{}/tests/hostile/empty_4096.imp4",
-        env!("CARGO_MANIFEST_DIR")
-    );
     let run = |size: Option<&str>| {
-        let mut args = vec![scene.as_str(), "--backend", backend];
-        args.extend(["-o", "out.png", "--depth", "out.pfm"]);
+        let mut args = vec!["-o", "out.png", "--depth", "out.pfm"];
         if let Some(size) = size {
             args.extend(["--width", size, "--height", size]);
         }
-        let (peak, success, stderr) = imp4c_peak_rss(&args, dir.path());
-        assert!(success, "{backend}: {stderr}");
-        peak
+        empty_scene_peak_rss(backend, &args, dir.path())
     };
     let baseline = run(Some("16"));
     let full = run(None);
@@ -114,17 +122,10 @@ fn empty_retina_within_the_allowance(backend: &str) {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let scene = format!(
-        "{}/tests/hostile/empty_4096.imp4",
-        env!("CARGO_MANIFEST_DIR")
-    );
     let run = |side: &str| {
-        let mut args = vec![scene.as_str(), "--backend", backend, "--view", "volume"];
-        args.extend(["--width", "16", "--height", "16", "--retina", side]);
-        args.extend(["-o", "out.png", "--volume", "out.nrrd"]);
-        let (peak, success, stderr) = imp4c_peak_rss(&args, dir.path());
-        assert!(success, "{backend}: {stderr}");
-        peak
+        let mut args = vec!["--view", "volume", "--retina", side, "-o", "out.png"];
+        args.extend(["--width", "16", "--height", "16", "--volume", "out.nrrd"]);
+        empty_scene_peak_rss(backend, &args, dir.path())
     };
     let baseline = run("8");
     let full = run("256");
@@ -139,8 +140,13 @@ fn empty_retina_within_the_allowance(backend: &str) {
         full <= baseline + allowance(voxels),
         "{backend}: {per_voxel:.1} bytes a voxel over the baseline"
     );
-    let nrrd = std::fs::metadata(dir.path().join("out.nrrd")).unwrap().len();
-    assert!(nrrd > 4 * voxels && nrrd < 4 * voxels + 1024, "{nrrd} bytes");
+    let nrrd = std::fs::metadata(dir.path().join("out.nrrd"))
+        .unwrap()
+        .len();
+    assert!(
+        nrrd > 4 * voxels && nrrd < 4 * voxels + 1024,
+        "{nrrd} bytes"
+    );
 }
 
 #[cfg(target_os = "linux")]

@@ -451,7 +451,12 @@ fn imp4c_reproduces_the_saved_png() {
     let (picture, stats) = renderer.render_cpu(&|| ());
     assert!(stats.hits > 0, "the turned tiger is in view");
     let (png, imp4) = save_view(&path, &source, &scene, &view, &picture).unwrap();
-    let out = folder.path().join("again.png");
+    assert_imp4c_reproduces(&imp4, &png, folder.path());
+}
+
+/// `imp4c IMP4` on the CPU writes, in `folder`, the very bytes of `png`.
+fn assert_imp4c_reproduces(imp4: &Path, png: &Path, folder: &Path) {
+    let out = folder.join("again.png");
     let output = Command::new(env!("CARGO_BIN_EXE_imp4c"))
         .args([imp4.as_os_str(), "-o".as_ref(), out.as_os_str()])
         .args(["--backend", "cpu"])
@@ -506,18 +511,7 @@ fn imp4c_reproduces_a_saved_volume_view() {
         "{text}"
     );
     assert!(text.contains("orbit = (-40.1"), "{text}");
-    let out = folder.path().join("again.png");
-    let output = Command::new(env!("CARGO_BIN_EXE_imp4c"))
-        .args([imp4.as_os_str(), "-o".as_ref(), out.as_os_str()])
-        .args(["--backend", "cpu"])
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    assert_eq!(fs::read(out).unwrap(), fs::read(png).unwrap());
+    assert_imp4c_reproduces(&imp4, &png, folder.path());
 }
 
 #[test]

@@ -261,6 +261,27 @@ fn changed(a: &Screenshot, b: &Screenshot) -> f64 {
     f64::from(differ) / f64::from(count.max(1))
 }
 
+/// `imp4c SAVED` on the GPU draws the saved `png` (99% of the pixels within
+/// 2/255), which it returns.
+fn assert_reproduced_on_the_gpu(saved: &Path, png: &Path, folder: &Path) -> Screenshot {
+    let reproduced = folder.join("x.png");
+    let status = Command::new(env!("CARGO_BIN_EXE_imp4c"))
+        .arg(saved)
+        .args(["--backend", "gpu", "-o"])
+        .arg(&reproduced)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let (a, b) = (
+        common::viewer::read_png(png),
+        common::viewer::read_png(&reproduced),
+    );
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let close = a.pixels_within(&b, 2);
+    assert!(close >= 0.99, "{:.4} of the pixels agree", close);
+    a
+}
+
 fn scene_folder() -> tempfile::TempDir {
     let folder = tempfile::tempdir().unwrap();
     std::fs::write(folder.path().join("ball.imp4"), BALL).unwrap();
@@ -316,21 +337,7 @@ fn a_saved_view_is_reproduced_by_imp4c() {
     let png = folder.path().join("ball-view-001.png");
     let saved = folder.path().join("ball-view-001.imp4");
     assert_eq!(line, format!("saved {} {}", png.display(), saved.display()));
-    let reproduced = folder.path().join("x.png");
-    let status = Command::new(env!("CARGO_BIN_EXE_imp4c"))
-        .arg(&saved)
-        .args(["--backend", "gpu", "-o"])
-        .arg(&reproduced)
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let (a, b) = (
-        common::viewer::read_png(&png),
-        common::viewer::read_png(&reproduced),
-    );
-    assert_eq!((a.width, a.height), (b.width, b.height));
-    let close = a.pixels_within(&b, 2);
-    assert!(close >= 0.99, "{:.4} of the pixels agree", close);
+    assert_reproduced_on_the_gpu(&saved, &png, folder.path());
 
     viewer.key("F12");
     let line = Viewer::wait_line(&viewer.stdout, |l| l.starts_with("saved "), "second save");
@@ -425,21 +432,7 @@ fn v_shows_the_volume_view_a_left_drag_orbits_it_and_its_save_is_reproduced() {
         text.contains("view = volume;") && text.contains("orbit = ("),
         "{text}"
     );
-    let reproduced = folder.path().join("x.png");
-    let status = Command::new(env!("CARGO_BIN_EXE_imp4c"))
-        .arg(&saved)
-        .args(["--backend", "gpu", "-o"])
-        .arg(&reproduced)
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let (a, b) = (
-        common::viewer::read_png(&png),
-        common::viewer::read_png(&reproduced),
-    );
-    assert_eq!((a.width, a.height), (b.width, b.height));
-    let close = a.pixels_within(&b, 2);
-    assert!(close >= 0.99, "{:.4} of the pixels agree", close);
+    let a = assert_reproduced_on_the_gpu(&saved, &png, folder.path());
     assert!(outline(&a) > 300, "the saved PNG is the volume view");
     assert!(
         changed(&a, &turned) < 0.05,

@@ -11,28 +11,17 @@ mod common;
 use std::process::Command;
 
 use glam::{DVec2, DVec3, DVec4};
-use imp4::check::check_file;
 use imp4::ir::{Scene, ViewMode, VolumeLook};
 use imp4::render::nrrd;
 use imp4::render::volume::{composite, OrbitCamera, Retina};
 use imp4::render::{Frame, Overrides, Picture, Renderer};
 
-use common::{render_on, Backend};
-
-fn scene(text: &str) -> Scene {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("scene.imp4");
-    std::fs::write(&path, text).unwrap();
-    check_file(&path)
-        .unwrap()
-        .scene
-        .expect("the test scene checks")
-}
+use common::{render_on, scene_of, Backend};
 
 /// A hypersphere of centre `c` and radius `r` in the box `domain`, seen by
 /// `camera` (the body of a camera block).
 fn sphere_scene(c: DVec4, r: f64, domain: &str, camera: &str) -> Scene {
-    scene(&format!(
+    scene_of(&format!(
         "surface s {{
     f(x, y, z, w) = (x - {})^2 + (y - {})^2 + (z - {})^2 + (w - {})^2 - {r}^2;
     domain = {domain};
@@ -218,13 +207,7 @@ on_both_backends! {
 
 #[test]
 fn cpu_and_gpu_retinas_agree_on_99_percent_of_voxels() {
-    let tiger = {
-        std::env::set_current_dir(common::root()).unwrap();
-        check_file(std::path::Path::new("examples/tiger.imp4"))
-            .unwrap()
-            .scene
-            .unwrap()
-    };
+    let tiger = common::check_relative("examples/tiger.imp4").scene.unwrap();
     let n = 24;
     let (Some(gpu), Some(cpu)) = (
         retina(&tiger, n, Backend::Gpu),

@@ -49,6 +49,18 @@ pub fn imp4_files(folder: &str) -> Vec<String> {
         .collect()
 }
 
+/// The scene of `text`, checked from a file of its own; panics on errors.
+#[cfg(feature = "render")]
+pub fn scene_of(text: &str) -> Scene {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scene.imp4");
+    std::fs::write(&path, text).unwrap();
+    imp4::check::check_file(&path)
+        .unwrap()
+        .scene
+        .expect("the test scene checks")
+}
+
 /// A GPU device, or None after saying loudly that the calling test is
 /// skipped. With `IMP4_REQUIRE_GPU=1` (as CI sets it) a missing adapter
 /// fails the test instead.

@@ -62,6 +62,24 @@ fn empty_scene_peak_rss(backend: &str, args: &[&str], dir: &Path) -> u64 {
     peak
 }
 
+/// Says how many bytes each of `cells` pixels or voxels took between a
+/// tiny render's peak RSS and a large one's, each with what it drew, and
+/// holds them to the [`allowance`].
+fn assert_within_allowance(backend: &str, full: (u64, &str), tiny: (u64, &str), cells: u64) {
+    let per_cell = full.0.saturating_sub(tiny.0) as f64 / cells as f64;
+    eprintln!(
+        "{backend}: peak RSS {} MB for {}, {} MB for {}: {per_cell:.1} bytes each",
+        full.0 >> 20,
+        full.1,
+        tiny.0 >> 20,
+        tiny.1
+    );
+    assert!(
+        full.0 <= tiny.0 + allowance(cells),
+        "{backend}: {per_cell:.1} bytes each over the baseline"
+    );
+}
+
 /// The allowance over a tiny render of the same scene: 20 bytes a pixel
 /// (the picture keeps 16) and 16 MB of slack for allocator and driver noise.
 fn allowance(pixels: u64) -> u64 {
@@ -86,15 +104,11 @@ fn empty_picture_within_the_allowance(backend: &str) {
     let baseline = run(Some("16"));
     let full = run(None);
     let pixels = 4096 * 4096;
-    let per_pixel = full.saturating_sub(baseline) as f64 / pixels as f64;
-    eprintln!(
-        "{backend}: peak RSS {} MB at 4096 x 4096, {} MB at 16 x 16: {per_pixel:.1} bytes a pixel",
-        full >> 20,
-        baseline >> 20
-    );
-    assert!(
-        full <= baseline + allowance(pixels),
-        "{backend}: {per_pixel:.1} bytes a pixel over the baseline"
+    assert_within_allowance(
+        backend,
+        (full, "4096 x 4096"),
+        (baseline, "16 x 16"),
+        pixels,
     );
     let png = std::fs::metadata(dir.path().join("out.png")).unwrap().len();
     let pfm = std::fs::metadata(dir.path().join("out.pfm")).unwrap().len();
@@ -130,16 +144,7 @@ fn empty_retina_within_the_allowance(backend: &str) {
     let baseline = run("8");
     let full = run("256");
     let voxels = 256 * 256 * 256;
-    let per_voxel = full.saturating_sub(baseline) as f64 / voxels as f64;
-    eprintln!(
-        "{backend}: peak RSS {} MB with a 256^3 retina, {} MB with 8^3: {per_voxel:.1} bytes a voxel",
-        full >> 20,
-        baseline >> 20
-    );
-    assert!(
-        full <= baseline + allowance(voxels),
-        "{backend}: {per_voxel:.1} bytes a voxel over the baseline"
-    );
+    assert_within_allowance(backend, (full, "a 256^3 retina"), (baseline, "8^3"), voxels);
     let nrrd = std::fs::metadata(dir.path().join("out.nrrd"))
         .unwrap()
         .len();

@@ -14,6 +14,12 @@
 //!   and the frame upload on the GPU; the samples are a setting. Only
 //!   params and the tree depth rebuild trees, and the GPU uploads cells
 //!   only when the trees changed ([`Renderer::tree_generation`]).
+//! - The volume view ([`ViewMode::Volume`]) renders in two steps: the
+//!   retina, cast by either backend like a picture N wide and N^2 tall
+//!   ([`Engine::retina`]), then its composite at the picture's size
+//!   ([`volume::composite`], on the CPU). The engine keeps the last
+//!   retina with what it was cast for, so an orbit, an opacity or a size
+//!   only composites it again.
 //! - The backend rules ([`fall_back`]): a shader naga rejects stops on
 //!   every backend (a bug in imp4); with `gpu` any other GPU error stops;
 //!   with `auto` the engine says why in a note and renders on the CPU

@@ -14,7 +14,7 @@ mod common;
 
 use imp4::check::check_file;
 use imp4::ir::{Scene, ViewMode};
-use imp4::render::volume::{composite, Retina};
+use imp4::render::volume::{composite, Retina, Showing};
 use imp4::render::{Backend, Engine, Overrides, TreeScope};
 
 fn timed<T>(work: impl FnOnce() -> T) -> (Duration, T) {
@@ -70,8 +70,12 @@ fn main() {
         let (cpu_time, cpu) = cast(&scene, side, Backend::Cpu).unwrap();
         let gpu = cast(&scene, side, Backend::Gpu);
         let look = scene.default_look();
-        let (composite_time, _) =
-            timed(|| composite(&cpu, &look.volume, look.background, 800, 600));
+        let showing = Showing {
+            volume: look.volume,
+            background: look.background,
+            depth_cue: false,
+        };
+        let (composite_time, _) = timed(|| composite(&cpu, &showing, 800, 600));
         let per_ray = |time: Duration, rays: u32| time.as_secs_f64() / f64::from(rays);
         let (gpu_cell, ratio_cell, agree_cell) = match &gpu {
             Some((gpu_time, gpu)) => {

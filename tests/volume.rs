@@ -13,7 +13,7 @@ use std::process::Command;
 use glam::{DVec2, DVec3, DVec4};
 use imp4::ir::{Scene, ViewMode, VolumeLook};
 use imp4::render::nrrd;
-use imp4::render::volume::{composite, OrbitCamera, Retina};
+use imp4::render::volume::{composite, OrbitCamera, Retina, Showing};
 use imp4::render::{Frame, Overrides, Picture, Renderer};
 
 use common::{render_on, scene_of, Backend};
@@ -326,7 +326,12 @@ fn the_composite_of_a_hypersphere_is_a_shaded_ball_where_the_orbit_camera_sees_i
     };
     let background = DVec3::new(0.05, 0.05, 0.1);
     let (width, height) = (160, 120);
-    let picture = composite(&retina, &look, background, width, height);
+    let showing = Showing {
+        volume: look,
+        background,
+        depth_cue: false,
+    };
+    let picture = composite(&retina, &showing, width, height);
     let camera = OrbitCamera::new(&look, width, height);
     let ball = (r / d).asin().tan() / (fov / 2.0).tan();
     let disk = (ball / camera.eye.length()).asin();

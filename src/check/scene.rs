@@ -36,11 +36,13 @@ const RENDER_KEYS: &[&str] = &[
     "retina",
     "orbit",
     "opacity",
+    "depth_cue",
 ];
 const PROJECTIONS: &[&str] = &["perspective", "orthographic"];
 const ROOT_MODES: &[&str] = &["sampled", "certified"];
 const HIGHLIGHT_WORDS: &[&str] = &["off"];
 const VIEW_MODES: &[&str] = &["slice", "volume"];
+const SWITCH_WORDS: &[&str] = &["on", "off"];
 
 /// The largest image side.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
@@ -63,6 +65,7 @@ impl Default for RenderSettings {
             roots: Roots::Sampled,
             view: ViewMode::Slice,
             retina: 128,
+            depth_cue: false,
             silhouette: Some(DVec3::ZERO),
             boundary: Some(DVec3::new(1.0, 0.85, 0.3)),
         }
@@ -724,6 +727,11 @@ impl<'a> Checker<'a> {
                         Some("volume") => ViewMode::Volume,
                         Some(_) => ViewMode::Slice,
                         None => r.view,
+                    }
+                }
+                "depth_cue" => {
+                    if let Some(word) = self.word(value, "depth_cue", SWITCH_WORDS) {
+                        r.depth_cue = word == "on";
                     }
                 }
                 "orbit" => {

@@ -152,6 +152,7 @@ struct RenderInfo {
     background: [f64; 3],
     view: &'static str,
     retina: u32,
+    depth_cue: bool,
     /// Yaw and pitch, in degrees, as `--orbit` takes them.
     orbit_degrees: [f64; 2],
     opacity: f64,
@@ -320,6 +321,7 @@ impl Info {
                 background: look.background.to_array(),
                 view: render.view.word(),
                 retina: render.retina,
+                depth_cue: render.depth_cue,
                 orbit_degrees: [look.volume.yaw.to_degrees(), look.volume.pitch.to_degrees()],
                 opacity: look.volume.opacity,
             },
@@ -438,6 +440,7 @@ impl Info {
             ("background", rgb(&r.background)),
             ("view", r.view.into()),
             ("retina", r.retina.to_string()),
+            ("depth_cue", if r.depth_cue { "on" } else { "off" }.into()),
             (
                 "orbit",
                 format!(

@@ -95,6 +95,10 @@ pub struct RenderArgs {
     /// instead of the scene's `orbit`.
     #[arg(long, value_name = "YAW,PITCH", allow_hyphen_values = true)]
     pub orbit: Option<String>,
+    /// Tint the volume view's voxels by their place along over', blue-grey
+    /// to amber, instead of the scene's `depth_cue`.
+    #[arg(long, value_name = "on|off", value_parser = ["on", "off"])]
+    pub depth_cue: Option<String>,
     /// The opacity of each hit voxel in the volume view, in [0, 1],
     /// instead of the scene's `opacity`.
     #[arg(long, value_name = "A")]
@@ -140,6 +144,7 @@ impl RenderArgs {
             ("--retina", self.retina.is_some()),
             ("--orbit", self.orbit.is_some()),
             ("--opacity", self.opacity.is_some()),
+            ("--depth-cue", self.depth_cue.is_some()),
             ("--volume", self.volume.is_some()),
             ("--volume-rgba", self.volume_rgba.is_some()),
             ("--backend", self.backend.is_some()),
@@ -396,6 +401,7 @@ pub(super) fn overrides(args: &RenderArgs) -> Result<Overrides, String> {
         view: args.view,
         retina: check_flag("retina", args.retina, 1, MAX_RETINA)?,
         orbit: args.orbit.as_deref().map(orbit_flag).transpose()?,
+        depth_cue: args.depth_cue.as_deref().map(|word| word == "on"),
         opacity: match args.opacity {
             Some(a) if !(0.0..=1.0).contains(&a) => {
                 return Err(format!("--opacity {a}: must be between 0 and 1"))

@@ -238,6 +238,8 @@ pub struct RenderSettings {
     pub view: ViewMode,
     /// The volume view's retina side N: N^3 voxels.
     pub retina: u32,
+    /// Whether the volume view tints each voxel by its place along over'.
+    pub depth_cue: bool,
     /// `None` when the scene says `off`.
     pub silhouette: Option<Color>,
     pub boundary: Option<Color>,

@@ -199,8 +199,9 @@ fn print_render(out: &mut String, r: &RenderSettings, looks: &Numbers) {
         let volume = &looks.looks.volume;
         let _ = writeln!(
             out,
-            "volume retina={} yaw={} pitch={} opacity={}",
+            "volume retina={} depth_cue={} yaw={} pitch={} opacity={}",
             r.retina,
+            r.depth_cue,
             looks.number(volume.yaw),
             looks.number(volume.pitch),
             looks.number(volume.opacity)

@@ -45,7 +45,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::gpu::{Gpu, GpuError, GpuRenderer};
-use super::volume::{self, Retina};
+use super::volume::{self, Retina, Showing};
 use super::{BuildProgress, Fields, Overrides, Picture, RenderStats, Renderer, View};
 use crate::check::MAX_RETINA;
 use crate::ir::{Camera, Look, LookError, Looks, RenderSettings, Scene, ViewMode, VolumeLook};
@@ -199,6 +199,7 @@ impl RetinaKey {
             settings: RenderSettings {
                 width: 0,
                 height: 0,
+                depth_cue: false,
                 ..prepared.settings
             },
         }
@@ -268,9 +269,14 @@ impl Engine {
             ViewMode::Volume => {
                 let start = Instant::now();
                 let look = self.renderer.prepared.look.clone();
+                let depth_cue = self.renderer.prepared.settings.depth_cue;
                 let retina = self.retina(camera, progress)?;
-                let picture =
-                    volume::composite(retina, &look.volume, look.background, width, height);
+                let showing = Showing {
+                    volume: look.volume,
+                    background: look.background,
+                    depth_cue,
+                };
+                let picture = volume::composite(retina, &showing, width, height);
                 self.render_time = start.elapsed();
                 Ok(picture)
             }
@@ -449,6 +455,17 @@ impl Engine {
     /// and every later look; nothing is cast again.
     pub fn set_orbit(&mut self, yaw: f64, pitch: f64) {
         self.renderer.set_orbit(yaw, pitch);
+    }
+
+    /// Replaces each hit voxel's opacity in the volume view, for this and
+    /// every later look; nothing is cast again.
+    pub fn set_opacity(&mut self, opacity: f64) {
+        self.renderer.set_opacity(opacity);
+    }
+
+    /// Turns the volume view's depth cue on or off; nothing is cast again.
+    pub fn set_depth_cue(&mut self, depth_cue: bool) {
+        self.renderer.prepared.settings.depth_cue = depth_cue;
     }
 
     /// The camera, lights, materials and rotations of the params set last.

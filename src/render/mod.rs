@@ -233,6 +233,7 @@ pub struct Overrides {
     pub trees: TreeScope,
     pub view: Option<ViewMode>,
     pub retina: Option<u32>,
+    pub depth_cue: Option<bool>,
     pub orbit: Option<(f64, f64)>,
     pub opacity: Option<f64>,
 }
@@ -248,6 +249,7 @@ impl Overrides {
             roots: self.roots.unwrap_or(scene.roots),
             view: self.view.unwrap_or(scene.view),
             retina: self.retina.unwrap_or(scene.retina),
+            depth_cue: self.depth_cue.unwrap_or(scene.depth_cue),
             ..*scene
         }
     }
@@ -489,6 +491,17 @@ impl Renderer {
     /// later look, as `--orbit` does.
     pub fn set_orbit(&mut self, yaw: f64, pitch: f64) {
         self.overrides.orbit = Some((yaw, pitch));
+        self.reapply_overrides();
+    }
+
+    /// Replaces the volume view's opacity of this and every later look, as
+    /// `--opacity` does.
+    pub fn set_opacity(&mut self, opacity: f64) {
+        self.overrides.opacity = Some(opacity);
+        self.reapply_overrides();
+    }
+
+    fn reapply_overrides(&mut self) {
         let look = self.prepared.look.clone();
         self.prepared.look = self.overrides.look(look);
     }

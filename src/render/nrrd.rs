@@ -88,8 +88,7 @@ fn header(
     write!(
         out,
         "NRRD0004\n\
-         # written by imp4's volume view\n\
-         content: {content}\n\
+         content: imp4 volume view, {content}\n\
          type: {kind}\n\
          dimension: {}\n\
          sizes: {}\n\

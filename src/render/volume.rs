@@ -24,6 +24,10 @@
 //!   ray straight through it takes exactly `opacity`, and the picture does
 //!   not depend on how many voxels a slanted ray happens to clip. Misses
 //!   are empty. The rest of the light is the background's.
+//! - With `depth_cue = on` each voxel's colour is tinted by its place along
+//!   over', from [`COOL`] at s = -1 to [`WARM`] at s = 1, as Wire4 tints
+//!   lines by w: which way a part of M lies off the middle hyperplane shows
+//!   from every orbit.
 //! - The cube's 12 edges are drawn over it, [`OUTLINE_PIXELS`] wide, in a
 //!   grey that stands out from the background.
 
@@ -35,6 +39,11 @@ use crate::ir::{Color, VolumeLook};
 
 /// The orbit camera's full vertical angle.
 pub const ORBIT_FOV: f64 = std::f64::consts::PI / 6.0;
+
+/// The depth cue's tint at s = -1 and at s = 1 (linear RGB, multiplied
+/// into a voxel's colour): blue-grey to amber, of about equal brightness.
+pub const COOL: DVec3 = DVec3::new(0.35, 0.7, 1.6);
+pub const WARM: DVec3 = DVec3::new(1.5, 0.85, 0.3);
 
 /// The outline's width in pixels.
 pub const OUTLINE_PIXELS: f64 = 1.25;
@@ -120,6 +129,15 @@ impl Retina {
     }
 }
 
+/// How [`composite`] shows a retina: the orbit and opacity, the
+/// background, and whether to cue depth along over'.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Showing {
+    pub volume: VolumeLook,
+    pub background: Color,
+    pub depth_cue: bool,
+}
+
 /// The orbit camera of [`composite`] for a `width` x `height` image.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct OrbitCamera {
@@ -181,19 +199,22 @@ impl OrbitCamera {
 }
 
 /// The retina seen from the orbit camera; see the module doc.
-pub fn composite(
-    retina: &Retina,
-    look: &VolumeLook,
-    background: Color,
-    width: u32,
-    height: u32,
-) -> Picture {
+pub fn composite(retina: &Retina, showing: &Showing, width: u32, height: u32) -> Picture {
+    let (look, background) = (&showing.volume, showing.background);
     let camera = OrbitCamera::new(look, width, height);
     let mut picture = Picture::new(width, height, background);
     let edges = outline(&camera);
     let outline_color = background.lerp(DVec3::ONE - background, 0.6);
     // ln(1 - opacity): a voxel crossed over l sides lets exp(l ln(1 - a)) through.
     let log_clear = (1.0 - look.opacity).ln();
+    // The tint of each layer k.
+    let n = retina.side;
+    let tints: Vec<DVec3> = (0..n)
+        .map(|k| match showing.depth_cue {
+            true => COOL.lerp(WARM, (f64::from(k) + 0.5) / f64::from(n)),
+            false => DVec3::ONE,
+        })
+        .collect();
     let row_length = (width as usize).max(1);
     picture
         .color
@@ -203,7 +224,8 @@ pub fn composite(
         .for_each(|(y, (colors, depths))| {
             for (x, (color, depth)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
                 let (x, y) = (x as u32, y as u32);
-                let (c, t) = march(retina, camera.eye, camera.ray(x, y), log_clear, background);
+                let ray = (camera.eye, camera.ray(x, y));
+                let (c, t) = march(retina, ray, log_clear, &tints, background);
                 let centre = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
                 let cover = edges
                     .iter()
@@ -239,13 +261,13 @@ fn line_cover(p: DVec2, a: DVec2, b: DVec2) -> f64 {
 }
 
 /// Composites the hit voxels along the ray from `eye` in direction `dir`
-/// (the cube's space), front to back: the colour, and the ray depth t of
-/// the first hit voxel.
+/// (the cube's space), front to back, each tinted by its layer's `tints`:
+/// the colour, and the ray depth t of the first hit voxel.
 fn march(
     retina: &Retina,
-    eye: DVec3,
-    dir: DVec3,
+    (eye, dir): (DVec3, DVec3),
     log_clear: f64,
+    tints: &[DVec3],
     background: Color,
 ) -> (Color, f32) {
     let Some((lo, hi)) = retina.occupied else {
@@ -293,7 +315,8 @@ fn march(
             // The length crossed, in voxel sides: |step| is n/2 per unit of t.
             let length = (leave - t) * half;
             let opacity = 1.0 - (length * log_clear).exp();
-            color += clear * opacity * retina.voxels.color[index].as_dvec3();
+            let tint = tints[voxel.z as usize];
+            color += clear * opacity * tint * retina.voxels.color[index].as_dvec3();
             clear *= 1.0 - opacity;
             if clear < OPAQUE {
                 break;
@@ -338,6 +361,34 @@ mod tests {
         assert!(camera.ray(100, 50).x > 0.0 && camera.ray(50, 0).y > 0.0);
         let centre = camera.project(DVec3::ZERO);
         assert!((centre - DVec2::splat(50.5)).length() < 1e-9);
+    }
+
+    #[test]
+    fn the_depth_cue_tints_the_layer_nearest_the_eye() {
+        // Two layers of white hits: seen from +z the front one is k = 1,
+        // s = 1/2; from -z it is k = 0, s = -1/2.
+        let mut voxels = Picture::new(2, 4, DVec3::ZERO);
+        voxels.color.fill(Vec3::ONE);
+        voxels.depth.fill(1.0);
+        let retina = Retina::new(2, voxels);
+        let centre = |yaw: f64, depth_cue| {
+            let showing = Showing {
+                volume: VolumeLook {
+                    yaw,
+                    pitch: 0.0,
+                    opacity: 1.0,
+                },
+                background: DVec3::ZERO,
+                depth_cue,
+            };
+            let picture = composite(&retina, &showing, 21, 21);
+            picture.color[picture.index(10, 10)]
+        };
+        let front = centre(0.0, true);
+        let back = centre(std::f64::consts::PI, true);
+        assert!(front.x > front.z && back.z > back.x, "{front} {back}");
+        let plain = centre(0.0, false);
+        assert!((plain - Vec3::ONE).length() < 1e-6, "{plain}");
     }
 
     #[test]

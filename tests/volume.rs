@@ -207,7 +207,28 @@ on_both_backends! {
 
 #[test]
 fn cpu_and_gpu_retinas_agree_on_99_percent_of_voxels() {
-    let tiger = common::check_relative("examples/tiger.imp4").scene.unwrap();
+    assert_retinas_agree("examples/tiger.imp4");
+}
+
+/// The volume-view examples (examples/volume/) check, and their retinas,
+/// at a smaller side, agree on both backends.
+#[test]
+fn the_volume_examples_check_and_agree_on_both_backends() {
+    let examples = common::imp4_files("examples/volume");
+    assert!(!examples.is_empty());
+    for example in examples {
+        let checked = common::check_relative(&example);
+        assert!(!checked.has_errors(), "{}", common::rendered(&checked));
+        let scene = checked.scene.unwrap();
+        assert_eq!(scene.render.view, ViewMode::Volume, "{example}");
+        assert_retinas_agree(&example);
+    }
+}
+
+/// The CPU and GPU retinas of `relative`'s scene at side 24 agree on 99%
+/// of the voxels: hit or miss alike, depths within 1e-3 relative.
+fn assert_retinas_agree(relative: &str) {
+    let tiger = common::check_relative(relative).scene.unwrap();
     let n = 24;
     let (Some(gpu), Some(cpu)) = (
         retina(&tiger, n, Backend::Gpu),
@@ -225,11 +246,11 @@ fn cpu_and_gpu_retinas_agree_on_99_percent_of_voxels() {
     let all = cpu.depths().len();
     assert!(
         cpu.depths().iter().filter(|t| t.is_finite()).count() > all / 10,
-        "the tiger fills too little of the retina"
+        "{relative}: the object fills too little of the retina"
     );
     assert!(
         agree * 100 >= all * 99,
-        "only {agree} of {all} voxels agree"
+        "{relative}: only {agree} of {all} voxels agree"
     );
 }
 

@@ -128,14 +128,25 @@ fn assert_saved(saved: &Path, original: &Scene, view: &SavedView) {
     match view.mode {
         None => {}
         Some(SavedMode::Slice) => render.view = ViewMode::Slice,
-        Some(SavedMode::Volume { retina, yaw, pitch }) => {
+        Some(SavedMode::Volume {
+            retina,
+            yaw,
+            pitch,
+            opacity,
+            depth_cue,
+        }) => {
             render.view = ViewMode::Volume;
             render.retina = retina;
-            (volume.yaw, volume.pitch) = (yaw, pitch);
+            render.depth_cue = depth_cue;
+            (volume.yaw, volume.pitch, volume.opacity) = (yaw, pitch, opacity);
         }
     }
     assert_eq!(scene.render, render, "{name}: render settings");
-    assert_eq!(scene.default_look().volume, volume, "{name}: the orbit");
+    assert_eq!(
+        scene.default_look().volume,
+        volume,
+        "{name}: the orbit and opacity"
+    );
 
     // Params may drive the look: the saved defaults are the view's params.
     let (look, original_look) = (scene.default_look(), original.look(&view.params).unwrap());
@@ -471,15 +482,20 @@ fn assert_imp4c_reproduces(imp4: &Path, png: &Path, folder: &Path) {
 }
 
 /// The volume view end to end: the saved scene says `view = volume`, the
-/// retina side and the orbit, and `imp4c` composites the same PNG from it.
+/// retina side, the orbit, the opacity and the depth cue, and `imp4c`
+/// composites the same PNG from it, at the scene's own opacity and depth
+/// cue and at the viewer's (set on the engine after the first picture, as
+/// the viewer's worker sets them).
 #[test]
 fn imp4c_reproduces_a_saved_volume_view() {
     let folder = tempfile::tempdir().unwrap();
     let source = fs::read_to_string(common::root().join("examples/tiger.imp4")).unwrap();
     let path = write(folder.path(), "tiger.imp4", &source);
     let scene = checked(&path);
+    assert!(!scene.render.depth_cue, "the tiger's own depth cue is off");
+    let scene_opacity = scene.default_look().volume.opacity;
     let (yaw, pitch) = (-0.7, 0.4321);
-    let view = SavedView {
+    let volume = |opacity, depth_cue| SavedView {
         width: 40,
         height: 30,
         samples: Some(40),
@@ -488,34 +504,58 @@ fn imp4c_reproduces_a_saved_volume_view() {
             retina: 12,
             yaw,
             pitch,
+            opacity,
+            depth_cue,
         }),
         ..turned_view(&scene)
     };
     let overrides = Overrides {
-        tree_depth: view.tree_depth,
-        samples: view.samples,
+        tree_depth: Some(3),
+        samples: Some(40),
         view: Some(ViewMode::Volume),
         retina: Some(12),
         orbit: Some((yaw, pitch)),
         ..Overrides::default()
     };
-    let mut engine = Engine::new(&scene, view.params.clone(), overrides, Backend::Cpu).unwrap();
-    let picture = engine
-        .render(&view.camera, view.width, view.height, &|_| {})
-        .unwrap();
-    let (png, imp4) = save_view(&path, &source, &scene, &view, &picture).unwrap();
-    assert_saved(&imp4, &scene, &view);
-    let text = fs::read_to_string(&imp4).unwrap();
+    let params = moved_params(&scene);
+    let mut engine = Engine::new(&scene, params, overrides, Backend::Cpu).unwrap();
+    let mut pictures = Vec::new();
+    // An awkward f64 of the log slider's kind, and the cue turned on.
+    for (opacity, depth_cue) in [(scene_opacity, false), (0.0123456789, true)] {
+        let view = volume(opacity, depth_cue);
+        engine.set_opacity(opacity);
+        engine.set_depth_cue(depth_cue);
+        let picture = engine
+            .render(&view.camera, view.width, view.height, &|_| {})
+            .unwrap();
+        let (png, imp4) = save_view(&path, &source, &scene, &view, &picture).unwrap();
+        assert_saved(&imp4, &scene, &view);
+        let text = fs::read_to_string(&imp4).unwrap();
+        assert!(
+            text.contains("view = volume;") && text.contains("retina = 12;"),
+            "{text}"
+        );
+        assert!(text.contains("orbit = (-40.1"), "{text}");
+        let cue = if depth_cue { "on" } else { "off" };
+        assert!(text.contains(&format!("depth_cue = {cue};")), "{text}");
+        assert_imp4c_reproduces(&imp4, &png, folder.path());
+        pictures.push(picture);
+    }
     assert!(
-        text.contains("view = volume;") && text.contains("retina = 12;"),
-        "{text}"
+        fs::read_to_string(folder.path().join("tiger-view-002.imp4"))
+            .unwrap()
+            .contains("opacity = 0.0123456789;"),
+        "the opacity is written as it reads back"
     );
-    assert!(text.contains("orbit = (-40.1"), "{text}");
-    assert_imp4c_reproduces(&imp4, &png, folder.path());
+    assert_ne!(
+        png_bytes(&pictures[0]).unwrap(),
+        png_bytes(&pictures[1]).unwrap(),
+        "the opacity and the cue change the picture"
+    );
 }
 
 #[test]
-fn a_volume_scene_seen_as_a_slice_saves_view_slice_and_a_bad_orbit_is_refused() {
+fn a_volume_scene_seen_as_a_slice_saves_view_slice_and_a_bad_orbit_or_opacity_is_refused() {
     let source = fs::read_to_string(common::root().join("examples/hypersphere.imp4"))
         .unwrap()
         .replacen("render {", "render { view = volume; retina = 8;", 1);
@@ -528,18 +568,26 @@ fn a_volume_scene_seen_as_a_slice_saves_view_slice_and_a_bad_orbit_is_refused() 
     };
     let text = save_and_check(&path, &view);
     assert!(text.contains("view = slice;"), "{text}");
-    let steep = SavedView {
+    let volume = |pitch, opacity| SavedView {
         mode: Some(SavedMode::Volume {
             retina: 8,
             yaw: 0.0,
-            pitch: std::f64::consts::FRAC_PI_2,
+            pitch,
+            opacity,
+            depth_cue: false,
         }),
         ..turned_view(&scene)
     };
-    assert!(matches!(
-        saved_scene_text(&source, &scene, &steep),
-        Err(SaveError::OutOfRange { .. })
-    ));
+    for (pitch, opacity) in [
+        (std::f64::consts::FRAC_PI_2, 0.1),
+        (0.0, 1.5),
+        (0.0, f64::NAN),
+    ] {
+        assert!(matches!(
+            saved_scene_text(&source, &scene, &volume(pitch, opacity)),
+            Err(SaveError::OutOfRange { .. })
+        ));
+    }
 }
 
 fn file_names(folder: &Path) -> Vec<String> {

@@ -1,7 +1,8 @@
 //! The viewer's session without a window: a param slider that drives the
 //! look moves the scene's camera, and values whose look breaks a rule are
 //! refused with the error shown, until a good value clears it; the volume
-//! view's cube orbit composites the retina again without casting it.
+//! view's cube orbit, opacity and depth cue composite the retina again
+//! without casting it.
 
 use std::f64::consts::FRAC_PI_2;
 use std::time::{Duration, Instant};
@@ -118,6 +119,22 @@ fn the_volume_view_orbits_without_casting_and_v_goes_back_to_the_slice() {
     settle(&mut session, "the orbit in full", |job| {
         job.orbit == orbit && job.quality == Quality::Full
     });
+
+    // The opacity and the depth cue only composite again, as an orbit does.
+    session.act(Action::Input(Input::SetOpacity(0.004)), AREA);
+    let seen = settle(&mut session, "the new opacity", |job| job.opacity == 0.004);
+    assert_eq!(seen.retina, 16, "a new opacity keeps the full retina");
+    session.act(Action::Input(Input::SetDepthCue(true)), AREA);
+    let cued = settle(&mut session, "the depth cue", |job| {
+        job.depth_cue && job.quality == Quality::Full
+    });
+    assert_eq!((cued.opacity, cued.orbit, cued.retina), (0.004, orbit, 16));
+    assert_eq!(session.status.cast, Some(cast), "neither casts");
+    session.act(Action::Input(Input::Reset), AREA);
+    let reset = settle(&mut session, "the reset", |job| {
+        !job.depth_cue && job.quality == Quality::Full
+    });
+    assert_eq!(reset.opacity, 0.1, "the scene's opacity again");
 
     session.act(Action::Input(Input::ToggleView), AREA);
     settle(&mut session, "the slice view", |job| {

@@ -22,6 +22,11 @@ use crate::ir::ViewMode;
 /// The side panel's width, in points.
 pub const PANEL_WIDTH: f32 = 300.0;
 
+/// The opacity slider's least value: a retina of 512 voxels a side seen
+/// through at this opacity per voxel still lets through about a third of
+/// the light behind it (0.998^512), so no volume is too dense to see into.
+const MIN_OPACITY_SLIDER: f64 = 0.002;
+
 /// Draws one frame; returns the actions and the picture area's size in
 /// physical pixels.
 pub fn draw(
@@ -189,7 +194,8 @@ fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
     }
 }
 
-/// The volume view's settings: the retina side, the orbit, the opacity.
+/// The volume view's settings: the retina side, the orbit, the opacity
+/// and the depth cue.
 fn volume_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
     let state = &session.state;
     ui.strong("Volume");
@@ -237,7 +243,20 @@ fn volume_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
             ui.end_row();
         }
     });
-    ui.label(format!("Opacity {:.3}", session.look().volume.opacity));
+    let mut opacity = state.opacity();
+    // Edits only: a scene's own opacity below the slider's least (0, say)
+    // stays as it is until the user moves the slider.
+    let slider = egui::Slider::new(&mut opacity, MIN_OPACITY_SLIDER..=1.0)
+        .logarithmic(true)
+        .clamping(egui::SliderClamping::Edits)
+        .text("opacity");
+    if ui.add(slider).changed() {
+        actions.push(Action::Input(Input::SetOpacity(opacity)));
+    }
+    let mut depth_cue = state.depth_cue;
+    if ui.checkbox(&mut depth_cue, "depth cue").changed() {
+        actions.push(Action::Input(Input::SetDepthCue(depth_cue)));
+    }
 }
 
 /// The picture area: the picture, the gizmo, the overlays, and the mouse

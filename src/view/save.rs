@@ -15,13 +15,14 @@
 //!   written block (appended when there is none), each changed param's
 //!   default expression by its value (its range is kept), and the `render`
 //!   block's `width` and `height` (and `samples`, `tree_depth` when given,
-//!   and `view`, `retina` and `orbit` as [`SavedMode`] says) by the view's,
-//!   added when missing; a `render` block is appended when there is none.
+//!   and `view`, `retina`, `orbit`, `opacity` and `depth_cue` as
+//!   [`SavedMode`] says) by the view's, added when missing; a `render`
+//!   block is appended when there is none.
 //! - Every number is written in the shortest form that the lexer reads
 //!   back as the same f64, so the saved camera gives the same frame and
-//!   the saved params the same values, exactly; `fov` is written in
-//!   degrees when `NNdeg` reads back as the same f64, else in radians, and
-//!   so are the orbit's angles.
+//!   the saved params and opacity the same values, exactly; `fov` is
+//!   written in degrees when `NNdeg` reads back as the same f64, else in
+//!   radians, and so are the orbit's angles.
 //! - The file lies beside the original, so relative imports resolve the
 //!   same. Only params may be defined in imported files (the checker
 //!   allows no scene item there); an imported param whose value changed
@@ -74,8 +75,17 @@ pub struct SavedView {
 pub enum SavedMode {
     /// `view = slice;` (for a scene whose own view is the volume).
     Slice,
-    /// `view = volume; retina = N; orbit = (YAW, PITCH);`, in radians here.
-    Volume { retina: u32, yaw: f64, pitch: f64 },
+    /// `view = volume; retina = N; orbit = (YAW, PITCH); opacity = A;
+    /// depth_cue = on | off;`, the angles in radians here. Written
+    /// whether or not they differ from the scene's, as the orbit always
+    /// is, so that the saved `render` block says the whole volume view.
+    Volume {
+        retina: u32,
+        yaw: f64,
+        pitch: f64,
+        opacity: f64,
+        depth_cue: bool,
+    },
 }
 
 /// Why a view cannot be saved as a scene.
@@ -380,7 +390,13 @@ fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, String)>, Save
     match view.mode {
         None => {}
         Some(SavedMode::Slice) => settings.push(("view", "slice".into())),
-        Some(SavedMode::Volume { retina, yaw, pitch }) => {
+        Some(SavedMode::Volume {
+            retina,
+            yaw,
+            pitch,
+            opacity,
+            depth_cue,
+        }) => {
             if !yaw.is_finite() {
                 return Err(SaveError::NotFinite {
                     what: "the orbit's yaw".into(),
@@ -397,6 +413,16 @@ fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, String)>, Save
             settings.push(count("retina", retina, 1, MAX_RETINA)?);
             let orbit = format!("({}, {})", signed_angle(yaw), signed_angle(pitch));
             settings.push(("orbit", orbit));
+            if !(0.0..=1.0).contains(&opacity) {
+                return Err(SaveError::OutOfRange {
+                    what: "the volume view's opacity".into(),
+                    value: opacity,
+                    allowed: "0 ..= 1".into(),
+                });
+            }
+            settings.push(("opacity", number(opacity)));
+            let cue = if depth_cue { "on" } else { "off" };
+            settings.push(("depth_cue", cue.into()));
         }
     }
     Ok(settings)

@@ -13,8 +13,8 @@
 //! - In the volume view, while an input that changes the retina's rays or
 //!   voxels goes on (a 4D turn, the wheel, PageUp/Down, a slider), the
 //!   retina is cast at a reduced side ([`preview_retina`]); an orbit of the
-//!   cube only composites the last retina again, whatever its side, at a
-//!   reduced picture size; quiet, the full side and size.
+//!   cube or a new opacity only composites the last retina again, whatever
+//!   its side, at a reduced picture size; quiet, the full side and size.
 //! - A reload that fails keeps the last good scene and picture, shows the
 //!   diagnostics as `imp4 check` words them and prints them on stderr.
 //! - Standard output carries only the `saved PNG_PATH IMP4_PATH` lines.
@@ -339,6 +339,7 @@ impl Session {
                         | Input::SetParam { .. }
                         | Input::SetAngle { .. }
                         | Input::SetOrbit { .. }
+                        | Input::SetOpacity(_)
                         | Input::SetRetina(_)
                 );
                 let casts = matches!(
@@ -448,6 +449,8 @@ impl Session {
             view,
             retina: self.state.retina,
             orbit: self.state.orbit(),
+            opacity: self.state.opacity(),
+            depth_cue: self.state.depth_cue,
             version: self.version,
         };
         if !interacting {
@@ -461,7 +464,8 @@ impl Session {
             ),
             ViewMode::Volume => (
                 self.costs.composite_seconds_per_pixel,
-                // The retina cast last, so that the orbit only composites.
+                // The retina cast last, so that an orbit or an opacity
+                // only composites.
                 self.requested
                     .filter(|job| job.view == ViewMode::Volume)
                     .map_or(full.retina, |job| job.retina.min(full.retina)),
@@ -579,6 +583,8 @@ impl Session {
                 retina: job.retina,
                 yaw: job.orbit.0,
                 pitch: job.orbit.1,
+                opacity: job.opacity,
+                depth_cue: job.depth_cue,
             }),
             // A scene that says `volume` must say `slice` to be seen so.
             ViewMode::Slice => {

@@ -25,9 +25,15 @@
 //!   [`PITCH_LIMIT`]; the (right, back), (up, back) turn moves to a middle
 //!   or Ctrl drag. The orbit is the look's plus the user's turn of it, as
 //!   the camera is the scene's camera turned.
+//! - The volume view's opacity is the look's (which params may drive)
+//!   until the user sets one, which then replaces it: a factor or an
+//!   offset would leave a look's opacity of 0 or 1 stuck. The depth cue
+//!   is the scene's until the user turns it. Reset returns both, with the
+//!   camera and the orbit, to the scene's.
 //! - A reload keeps the turn, the hyperplane shift, the zoom, the orbit's
-//!   turn, and every param whose name is still there (clamped into its
-//!   new range); the view and the retina side when the user changed them.
+//!   turn, the user's opacity, and every param whose name is still there
+//!   (clamped into its new range); the view, the retina side and the
+//!   depth cue when the user changed them.
 
 use std::f64::consts::{PI, TAU};
 
@@ -135,6 +141,9 @@ pub enum Input {
         yaw: f64,
         pitch: f64,
     },
+    /// The volume view's opacity per voxel side, clamped into [0, 1].
+    SetOpacity(f64),
+    SetDepthCue(bool),
 }
 
 /// The whole state the window draws and the renderer reads.
@@ -162,6 +171,12 @@ pub struct ViewState {
     home_orbit: (f64, f64),
     /// What the user's cube orbit adds to it.
     orbit_turn: (f64, f64),
+    /// The look's opacity, which the params may drive.
+    home_opacity: f64,
+    /// The user's opacity, which replaces the look's while set.
+    chosen_opacity: Option<f64>,
+    pub depth_cue: bool,
+    scene_depth_cue: bool,
 }
 
 impl ViewState {
@@ -182,18 +197,24 @@ impl ViewState {
             scene_retina: scene.render.retina,
             home_orbit: orbit_of(&scene.default_look()),
             orbit_turn: (0.0, 0.0),
+            home_opacity: scene.default_look().volume.opacity,
+            chosen_opacity: None,
+            depth_cue: scene.render.depth_cue,
+            scene_depth_cue: scene.render.depth_cue,
         }
     }
 
     /// The state for a reloaded `scene`: the same turn, shift and zoom, the
-    /// values of params still named the same, and the panel's samples and
-    /// tree depth if the user changed them.
+    /// orbit's turn and the user's opacity, the values of params still
+    /// named the same, and the panel's samples, tree depth, view, retina
+    /// side and depth cue if the user changed them.
     pub fn reloaded(&self, scene: &Scene) -> ViewState {
         let mut next = ViewState::new(scene);
         next.rotation = self.rotation;
         next.shift = self.shift;
         next.zoom = self.zoom;
         next.orbit_turn = self.orbit_turn;
+        next.chosen_opacity = self.chosen_opacity;
         for slider in &mut next.params {
             if let Some(old) = self.params.iter().find(|p| p.name == slider.name) {
                 slider.value = old.value.clamp(slider.range.0, slider.range.1);
@@ -211,15 +232,19 @@ impl ViewState {
         if self.retina != self.scene_retina {
             next.retina = self.retina;
         }
+        if self.depth_cue != self.scene_depth_cue {
+            next.depth_cue = self.depth_cue;
+        }
         next
     }
 
-    /// Takes the scene's camera and orbit at new param values (params may
-    /// drive them); the turn, shift, zoom and orbit turn stay, relative to
-    /// them.
+    /// Takes the scene's camera, orbit and opacity at new param values
+    /// (params may drive them); the turn, shift, zoom and orbit turn stay,
+    /// relative to them, and the user's opacity, if any, stays.
     pub fn set_home(&mut self, look: &Look) {
         self.home = look.camera;
         self.home_orbit = orbit_of(look);
+        self.home_opacity = look.volume.opacity;
     }
 
     /// The volume view's orbit (yaw, pitch) in radians: the yaw in (-pi,
@@ -232,6 +257,12 @@ impl ViewState {
             wrap_angle(yaw + self.orbit_turn.0),
             clamp_pitch(pitch + self.orbit_turn.1, pitch),
         )
+    }
+
+    /// The volume view's opacity per voxel side: the user's, else the
+    /// look's, exactly.
+    pub fn opacity(&self) -> f64 {
+        self.chosen_opacity.unwrap_or(self.home_opacity)
     }
 
     /// The current frame as a matrix, columns (right, up', over', back).
@@ -338,6 +369,8 @@ impl ViewState {
                 self.shift = DVec4::ZERO;
                 self.zoom = 1.0;
                 self.orbit_turn = (0.0, 0.0);
+                self.chosen_opacity = None;
+                self.depth_cue = self.scene_depth_cue;
             }
             Input::TurnBy { plane, angle } => self.turn(plane, angle),
             Input::SetAngle { plane, angle } => {
@@ -367,6 +400,12 @@ impl ViewState {
             Input::SetView(view) => self.view = view,
             Input::SetRetina(side) => self.retina = side,
             Input::SetOrbit { yaw, pitch } => self.set_orbit(yaw, pitch),
+            Input::SetOpacity(opacity) => {
+                if !opacity.is_nan() {
+                    self.chosen_opacity = Some(opacity.clamp(0.0, 1.0));
+                }
+            }
+            Input::SetDepthCue(on) => self.depth_cue = on,
         }
     }
 
@@ -793,5 +832,71 @@ mod tests {
         assert!((reloaded.orbit().0 - 0.6).abs() < 1e-12);
         let untouched = ViewState::new(&s).reloaded(&scene(&source.replace("24", "20")));
         assert_eq!((untouched.view, untouched.retina), (ViewMode::Slice, 20));
+    }
+
+    #[test]
+    fn the_opacity_follows_the_look_until_the_user_sets_one_and_reset_gives_it_back() {
+        let source = BALL.replace(
+            "render { samples = 40; tree_depth = 3; }",
+            "render { opacity = r / 2; }",
+        );
+        let s = scene(&source);
+        let mut view = ViewState::new(&s);
+        assert_eq!(view.opacity(), 0.25);
+        view.set_home(&s.look(&[0.8, 2.0]).unwrap());
+        assert_eq!(view.opacity(), 0.4, "a param drives it");
+        view.apply(Input::SetOpacity(0.003));
+        assert_eq!(view.opacity(), 0.003);
+        view.set_home(&s.look(&[0.3, 2.0]).unwrap());
+        assert_eq!(view.opacity(), 0.003, "the user's replaces the look's");
+        view.apply(Input::SetOpacity(1.5));
+        assert_eq!(view.opacity(), 1.0);
+        view.apply(Input::SetOpacity(-1.0));
+        assert_eq!(view.opacity(), 0.0);
+        view.apply(Input::SetOpacity(f64::NAN));
+        assert_eq!(view.opacity(), 0.0, "NaN changes nothing");
+        let camera = view.camera();
+        let orbit = view.orbit();
+        view.apply(Input::SetOpacity(0.5));
+        assert_eq!((view.camera(), view.orbit()), (camera, orbit));
+        view.apply(Input::Reset);
+        assert_eq!(view.opacity(), 0.15, "the look's at the current params");
+    }
+
+    #[test]
+    fn the_depth_cue_starts_as_the_scene_s_and_reset_gives_it_back() {
+        let mut view = state();
+        assert!(!view.depth_cue);
+        view.apply(Input::SetDepthCue(true));
+        assert!(view.depth_cue);
+        view.apply(Input::Reset);
+        assert!(!view.depth_cue);
+        let mut cued = ViewState::new(&scene(&BALL.replace(
+            "render { samples = 40; tree_depth = 3; }",
+            "render { depth_cue = on; }",
+        )));
+        assert!(cued.depth_cue);
+        cued.apply(Input::SetDepthCue(false));
+        cued.apply(Input::Reset);
+        assert!(cued.depth_cue);
+    }
+
+    #[test]
+    fn a_reload_keeps_the_user_s_opacity_and_depth_cue() {
+        let source = BALL.replace(
+            "render { samples = 40; tree_depth = 3; }",
+            "render { opacity = 0.2; }",
+        );
+        let edited = source.replace("opacity = 0.2;", "opacity = 0.3; depth_cue = on;");
+        let untouched = ViewState::new(&scene(&source)).reloaded(&scene(&edited));
+        assert_eq!((untouched.opacity(), untouched.depth_cue), (0.3, true));
+        let mut view = ViewState::new(&scene(&source));
+        view.apply(Input::SetOpacity(0.01));
+        view.apply(Input::SetDepthCue(true));
+        let reloaded = view.reloaded(&scene(&edited.replace("depth_cue = on;", "")));
+        assert_eq!((reloaded.opacity(), reloaded.depth_cue), (0.01, true));
+        let mut reset = reloaded;
+        reset.apply(Input::Reset);
+        assert_eq!((reset.opacity(), reset.depth_cue), (0.3, false));
     }
 }

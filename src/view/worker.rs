@@ -10,7 +10,8 @@
 //! [`Worker`] stops, the thread makes no more renders but finishes the
 //! request in hand and any waiting save, drops its engine and ends.
 //! A volume view's render says whether it cast the retina and how long
-//! that took (an orbit or a new size only composites the last one).
+//! that took (an orbit, an opacity, the depth cue or a new size only
+//! composites the last one).
 //!
 //! Why stopping waits: the graphics driver (Mesa's lavapipe, say) is
 //! unloaded when the last engine is dropped, and a process that exits
@@ -48,6 +49,9 @@ pub struct RenderJob {
     pub retina: u32,
     /// The volume view's orbit (yaw, pitch), in radians.
     pub orbit: (f64, f64),
+    /// The volume view's opacity per voxel side and depth cue.
+    pub opacity: f64,
+    pub depth_cue: bool,
     /// The session's count of param, setting and scene changes: a job asks
     /// for the picture of that version.
     pub version: u64,
@@ -312,11 +316,14 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
     }
 }
 
-/// Shows `job`'s view, retina side and orbit from the next render on.
+/// Shows `job`'s view, retina side, orbit, opacity and depth cue from the
+/// next render on.
 fn set_view(engine: &mut Engine, job: &RenderJob) {
     engine.set_view_mode(job.view);
     engine.set_retina(job.retina);
     engine.set_orbit(job.orbit.0, job.orbit.1);
+    engine.set_opacity(job.opacity);
+    engine.set_depth_cue(job.depth_cue);
 }
 
 /// Sets `job`'s view and, in the volume view, casts its retina unless the

@@ -11,10 +11,11 @@
 //!   waited for in the same frame (so the picture never lags the mouse by
 //!   a frame); once input has been quiet for [`SETTLE`], the full picture.
 //! - In the volume view, while an input that changes the retina's rays or
-//!   voxels goes on (a 4D turn, the wheel, PageUp/Down, a slider), the
-//!   retina is cast at a reduced side ([`preview_retina`]); an orbit of the
-//!   cube or a new opacity only composites the last retina again, whatever
-//!   its side, at a reduced picture size; quiet, the full side and size.
+//!   voxels goes on (a 4D turn, the wheel, PageUp/Down, a param or the
+//!   retina side), the retina is cast at a reduced side
+//!   ([`preview_retina`]); an orbit of the cube or a new opacity only
+//!   composites the last retina again, whatever its side, at a reduced
+//!   picture size; quiet, the full side and size.
 //! - A reload that fails keeps the last good scene and picture, shows the
 //!   diagnostics as `imp4 check` words them and prints them on stderr.
 //! - Standard output carries only the `saved PNG_PATH IMP4_PATH` lines.

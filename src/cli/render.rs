@@ -298,21 +298,30 @@ fn run(
     }
     let bar = progress_bar("rendering");
     let camera = engine.look().camera;
-    let show = |step: Progress| {
-        bar.set_message(match (step.unit, volume || retina_wanted) {
-            (Unit::Rows, false) => "rendering rows",
-            (Unit::Tiles, false) => "rendering tiles",
-            (Unit::Rows, true) => "casting the retina, rows",
-            (Unit::Tiles, true) => "casting the retina, tiles",
-        });
-        bar.set_length(step.total);
-        bar.set_position(step.done);
+    // What the bar says while `retina` (a retina's cast) or a picture renders.
+    let show = |retina: bool| {
+        let bar = &bar;
+        move |step: Progress| {
+            bar.set_message(match (step.unit, retina) {
+                (Unit::Rows, false) => "rendering rows",
+                (Unit::Tiles, false) => "rendering tiles",
+                (Unit::Rows, true) => "casting the retina, rows",
+                (Unit::Tiles, true) => "casting the retina, tiles",
+            });
+            bar.set_length(step.total);
+            bar.set_position(step.done);
+        }
     };
     let picture = engine
-        .render(&camera, width, height, &show)
+        .render(&camera, width, height, &show(volume))
         .map_err(failure)?;
+    // Before a slice view's retina is cast for --volume, which has counts
+    // and times of its own.
+    let report = args
+        .verbose
+        .then(|| render_report(&engine, volume, width, height));
     if retina_wanted {
-        let retina = engine.retina(&camera, &show).map_err(failure)?;
+        let retina = engine.retina(&camera, &show(true)).map_err(failure)?;
         if let Some(path) = &args.volume {
             save(path, |out| write_depths(out, retina))?;
         }
@@ -322,37 +331,8 @@ fn run(
     }
     bar.finish_and_clear();
     print_notes(&mut engine);
-    if args.verbose {
-        // In the volume view the counts are the retina's, its rays voxels.
-        let side = engine.renderer().prepared().settings.retina;
-        let (what, composited, unit) = match volume {
-            true => (
-                format!("a {side}^3 retina"),
-                format!(", composited at {width}x{height}"),
-                "voxel",
-            ),
-            false => (format!("{width}x{height}"), String::new(), "pixel"),
-        };
-        if let Some(stats) = engine.cpu_stats() {
-            let per_ray = |count: u64| count as f64 / stats.rays.max(1) as f64;
-            let enclosures = if stats.enclosures > 0 {
-                format!(", {:.1} interval evaluations", per_ray(stats.enclosures))
-            } else {
-                String::new()
-            };
-            eprintln!(
-                "rendered {what} on the CPU{composited} in {:.3?} ({} hits, {:.1} F evaluations{enclosures} per {unit})",
-                engine.render_time(),
-                stats.hits,
-                per_ray(stats.evaluations),
-            );
-        } else if let Some(gpu) = engine.gpu() {
-            eprintln!(
-                "GPU pipeline created in {:.3?}; rendered {what} on the GPU in {:.3?}{composited}",
-                gpu.times().pipeline,
-                gpu.times().render
-            );
-        }
+    if let Some(Some(report)) = report {
+        eprintln!("{report}");
     }
 
     save(&output, |out| write_png(out, &picture))?;
@@ -363,6 +343,42 @@ fn run(
         eprintln!("{:.3?} in all", start.elapsed());
     }
     Ok(())
+}
+
+/// The `-v` line of the render just done, if a backend drew it: in the
+/// volume view the counts are the retina's, its rays voxels.
+fn render_report(engine: &Engine, volume: bool, width: u32, height: u32) -> Option<String> {
+    let side = engine.renderer().prepared().settings.retina;
+    let (what, composited, unit) = match volume {
+        true => (
+            format!("a {side}^3 retina"),
+            format!(", composited at {width}x{height}"),
+            "voxel",
+        ),
+        false => (format!("{width}x{height}"), String::new(), "pixel"),
+    };
+    if let Some(stats) = engine.cpu_stats() {
+        let per_ray = |count: u64| count as f64 / stats.rays.max(1) as f64;
+        let enclosures = if stats.enclosures > 0 {
+            format!(", {:.1} interval evaluations", per_ray(stats.enclosures))
+        } else {
+            String::new()
+        };
+        Some(format!(
+            "rendered {what} on the CPU{composited} in {:.3?} ({} hits, {:.1} F evaluations{enclosures} per {unit})",
+            engine.render_time(),
+            stats.hits,
+            per_ray(stats.evaluations),
+        ))
+    } else {
+        engine.gpu().map(|gpu| {
+            format!(
+                "GPU pipeline created in {:.3?}; rendered {what} on the GPU in {:.3?}{composited}",
+                gpu.times().pipeline,
+                gpu.times().render
+            )
+        })
+    }
 }
 
 /// Writes `path` atomically ([`write_atomic`]), saying which file failed.

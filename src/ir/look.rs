@@ -1,9 +1,10 @@
 //! The scene's numbers outside its fields: the camera, the lights, each
 //! surface's material and rotation, the ambient and background colours,
-//! and how the volume view shows its retina (orbit and opacity). Params may drive any of them (an animation turns a surface in
-//! the xw-plane by driving its `rotate`), so they are kept as nodes of one
-//! small context of constants and params ([`Looks`]) and evaluated for
-//! each set of param values into plain numbers ([`Look`]).
+//! and how the volume view shows its retina (orbit and opacity). Params
+//! may drive any of them (an animation turns a surface in the xw-plane by
+//! driving its `rotate`), so they are kept as nodes of one small context
+//! of constants and params ([`Looks`]) and evaluated for each set of param
+//! values into plain numbers ([`Look`]).
 //!
 //! In: built by the checker, which has checked every constant number and
 //! every number at the params' defaults. Out: [`Looks::at`], the look for

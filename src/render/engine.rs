@@ -174,14 +174,17 @@ pub struct Engine {
     retina: Option<(RetinaKey, Retina)>,
 }
 
-/// Everything a retina's voxels depend on: its rays, the params, the look
-/// but the orbit and opacity, and the settings but the picture's size.
-/// Not the trees: by the rules of [`crate::render`] every tree draws the
-/// same voxels.
+/// Everything a retina's voxels depend on: its rays; the installed trees,
+/// which stand for the params the fields read (every change of those
+/// installs new trees) and for the tree depth (a certified search may
+/// find a false hit in a cell that a deeper tree proves empty); the look
+/// but the orbit and opacity, which stands for the other params; and the
+/// settings but the picture's size, the view shown and the depth cue. So a
+/// param that only turns the orbit casts nothing.
 #[derive(Clone, Debug, PartialEq)]
 struct RetinaKey {
     view: View,
-    params: Vec<f64>,
+    trees: u64,
     look: Look,
     settings: RenderSettings,
 }
@@ -191,7 +194,7 @@ impl RetinaKey {
         let prepared = renderer.prepared();
         RetinaKey {
             view,
-            params: renderer.params().to_vec(),
+            trees: renderer.tree_generation(),
             look: Look {
                 volume: VolumeLook::default(),
                 ..prepared.look.clone()
@@ -199,6 +202,8 @@ impl RetinaKey {
             settings: RenderSettings {
                 width: 0,
                 height: 0,
+                tree_depth: 0,
+                view: ViewMode::Volume,
                 depth_cue: false,
                 ..prepared.settings
             },
@@ -268,14 +273,13 @@ impl Engine {
             ViewMode::Slice => self.cast(View::new(camera, width, height), progress),
             ViewMode::Volume => {
                 let start = Instant::now();
-                let look = self.renderer.prepared.look.clone();
-                let depth_cue = self.renderer.prepared.settings.depth_cue;
-                let retina = self.retina(camera, progress)?;
+                let prepared = &self.renderer.prepared;
                 let showing = Showing {
-                    volume: look.volume,
-                    background: look.background,
-                    depth_cue,
+                    volume: prepared.look.volume,
+                    background: prepared.look.background,
+                    depth_cue: prepared.settings.depth_cue,
                 };
+                let retina = self.retina(camera, progress)?;
                 let picture = volume::composite(retina, &showing, width, height);
                 self.render_time = start.elapsed();
                 Ok(picture)
@@ -292,7 +296,9 @@ impl Engine {
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<&Retina, EngineError> {
         let side = self.renderer.prepared.settings.retina;
-        let key = RetinaKey::new(View::retina(camera, side), &self.renderer);
+        // The rays first: under a view scope, they may install other trees.
+        self.renderer.set_rays(View::retina(camera, side));
+        let key = RetinaKey::new(self.renderer.prepared.view, &self.renderer);
         if self.retina.as_ref().map(|(cast, _)| cast) != Some(&key) {
             // The old retina goes first: two at once could double the memory.
             self.retina = None;

@@ -17,7 +17,7 @@ use codespan_reporting::term::termcolor;
 use serde::Serialize;
 
 pub use crate::check::Problem;
-use crate::check::{Allowed, Arity, CameraDefect, CheckError, FileKind, Unreadable};
+use crate::check::{Arity, CameraDefect, CheckError, FileKind, Unreadable};
 pub use crate::source::Sources;
 use crate::span::{FileId, Span};
 use crate::syntax::SyntaxError;
@@ -183,23 +183,6 @@ fn expected_hint(expected: &[String]) -> Option<String> {
         _ if names.len() <= SHOWN => format!("expected one of {}", names.join(", ")),
         _ => format!("expected one of {}, ...", names[..SHOWN].join(", ")),
     })
-}
-
-fn allowed_text(allowed: &Allowed) -> String {
-    match *allowed {
-        Allowed::Closed(lo, hi) => format!("in [{lo}, {hi}]"),
-        Allowed::Open {
-            lo,
-            hi,
-            degrees: true,
-        } => {
-            format!("in ({}, {}) degrees", lo.to_degrees(), hi.to_degrees())
-        }
-        Allowed::Open { lo, hi, .. } => format!("in ({lo}, {hi})"),
-        Allowed::AtLeast(lo) => format!("at least {lo}"),
-        Allowed::Above(lo) => format!("greater than {lo}"),
-        Allowed::Finite => "finite".to_string(),
-    }
 }
 
 fn arity_text(arity: &Arity) -> String {
@@ -393,8 +376,8 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
             value,
             allowed,
         } => hinted(
-            error(format!("{what} must be {}", allowed_text(allowed)), *span),
-            Some(format!("this is {}", show_value(*value, allowed))),
+            error(format!("{what} must be {}", allowed), *span),
+            Some(format!("this is {}", allowed.show(*value))),
         ),
         E::NotInteger { span, what, value } => hinted(
             error(format!("{what} must be a whole number"), *span),
@@ -537,13 +520,6 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
         E::Ignored { span, key, because } => Diagnostic::warning()
             .with_message(format!("`{key}` is ignored by a {because} camera"))
             .with_labels(vec![primary(*span)]),
-    }
-}
-
-fn show_value(value: f64, allowed: &Allowed) -> String {
-    match allowed {
-        Allowed::Open { degrees: true, .. } => format!("{} degrees", value.to_degrees()),
-        _ => format!("{value}"),
     }
 }
 

@@ -46,7 +46,7 @@ use crate::ir::Domain;
 
 /// The deepest tree: 16^10 is 2^40 leaves, far past [`MAX_LEAVES`], so no
 /// deeper tree could be kept anyway.
-pub const MAX_DEPTH: u32 = 10;
+pub const MAX_DEPTH: u32 = crate::ir::settings::TREE_DEPTH.max();
 
 /// The most cells one level (so the leaves) may hold: 8,388,608, at most
 /// about 700 MB of cells (72 bytes each) in all, so that a too-deep tree

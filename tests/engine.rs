@@ -207,7 +207,12 @@ fn a_render_a_camera_or_samples_change_rebuilds_nothing() {
     expected.set_view(&camera, 50, 20);
     assert_same("camera moved", &moved, &expected.render_cpu(&|| ()).0);
 
-    engine.set_samples(17);
+    engine
+        .set_overrides(Overrides {
+            samples: Some(17),
+            ..*engine.overrides()
+        })
+        .unwrap();
     let resampled = render(&mut engine, &scene);
     assert!(resampled != first, "the samples changed the picture");
     let mut overrides = size(32, 24, 4);
@@ -236,16 +241,31 @@ fn a_tree_depth_change_rebuilds_in_the_background_and_keeps_the_picture() {
     .unwrap();
     let picture = render(&mut engine, &scene);
     let generation = engine.renderer().tree_generation();
-    engine.set_tree_depth(3);
+    engine
+        .set_overrides(Overrides {
+            tree_depth: Some(3),
+            ..*engine.overrides()
+        })
+        .unwrap();
     assert!(!engine.trees_pending(), "the same depth rebuilds nothing");
-    engine.set_tree_depth(5);
+    engine
+        .set_overrides(Overrides {
+            tree_depth: Some(5),
+            ..*engine.overrides()
+        })
+        .unwrap();
     // The depth-3 trees are right for the params, so they stay meanwhile.
     assert!(engine.trees_pending());
     assert_eq!(depths(&engine), [3, 3]);
     engine.finish_trees().unwrap();
     assert_eq!(depths(&engine), [5, 5]);
     assert_same("depth 5", &render(&mut engine, &scene), &picture);
-    engine.set_tree_depth(0);
+    engine
+        .set_overrides(Overrides {
+            tree_depth: Some(0),
+            ..*engine.overrides()
+        })
+        .unwrap();
     assert!(!engine.trees_pending());
     assert_eq!(depths(&engine), [0, 0]);
     assert_same("depth 0", &render(&mut engine, &scene), &picture);
@@ -325,8 +345,16 @@ fn the_gpu_engine_follows_params_cameras_and_samples() {
     let moved = gpu.render(&camera, 40, 40, &|_: Progress| ()).unwrap();
     let cpu_moved = cpu.render(&camera, 40, 40, &|_: Progress| ()).unwrap();
     assert_close("camera moved", &moved, &cpu_moved);
-    gpu.set_samples(40);
-    cpu.set_samples(40);
+    gpu.set_overrides(Overrides {
+        samples: Some(40),
+        ..*gpu.overrides()
+    })
+    .unwrap();
+    cpu.set_overrides(Overrides {
+        samples: Some(40),
+        ..*cpu.overrides()
+    })
+    .unwrap();
     let resampled = gpu.render(&camera, 40, 40, &|_: Progress| ()).unwrap();
     assert_close(
         "samples changed",

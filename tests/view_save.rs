@@ -523,8 +523,12 @@ fn imp4c_reproduces_a_saved_volume_view() {
     // An awkward f64 of the log slider's kind, and the cue turned on.
     for (opacity, depth_cue) in [(scene_opacity, false), (0.0123456789, true)] {
         let view = volume(opacity, depth_cue);
-        engine.set_opacity(opacity);
-        engine.set_depth_cue(depth_cue);
+        let overrides = Overrides {
+            opacity: Some(opacity),
+            depth_cue: Some(depth_cue),
+            ..*engine.overrides()
+        };
+        engine.set_overrides(overrides).unwrap();
         let picture = engine
             .render(&view.camera, view.width, view.height, &|_| {})
             .unwrap();

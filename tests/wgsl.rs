@@ -6,6 +6,7 @@
 mod common;
 
 use imp4::codegen::wgsl::{emit_sampled_wgsl, emit_scene_part, emit_wgsl, validate};
+use imp4::render::rules::wgsl_options;
 
 use common::{check_relative, imp4_files};
 use imp4::check::check_source;
@@ -22,8 +23,8 @@ fn every_shader_validates() {
     assert!(files.len() >= 9);
     for file in files {
         let scene = check_relative(&file).scene.expect("the scene checks");
-        let sampled = emit_sampled_wgsl(&scene);
-        for shader in [emit_wgsl(&scene, None), sampled.clone()] {
+        let sampled = emit_sampled_wgsl(&scene, &wgsl_options());
+        for shader in [emit_wgsl(&scene, None, &wgsl_options()), sampled.clone()] {
             if let Err(invalid) = validate(&shader) {
                 panic!("{file}: {invalid}");
             }
@@ -45,7 +46,7 @@ fn generated_parts_of_the_examples() {
             .trim_end_matches(".imp4");
         insta::assert_snapshot!(
             format!("wgsl_{name}"),
-            emit_scene_part(&scene, Some(std::path::Path::new(&file)))
+            emit_scene_part(&scene, Some(std::path::Path::new(&file)), &wgsl_options())
         );
     }
 }
@@ -89,5 +90,8 @@ fn the_shader_depends_only_on_the_fields() {
     let checked = check_source("tiger.imp4", &driven);
     let report = common::rendered(&checked);
     let changed = checked.scene.unwrap_or_else(|| panic!("{report}"));
-    assert_eq!(emit_wgsl(&changed, None), emit_wgsl(&scene, None));
+    assert_eq!(
+        emit_wgsl(&changed, None, &wgsl_options()),
+        emit_wgsl(&scene, None, &wgsl_options())
+    );
 }

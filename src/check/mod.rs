@@ -33,7 +33,6 @@ pub use error::{Allowed, Arity, CameraDefect, CheckError, FileKind, Unreadable};
 pub use eval::{is_builtin, PLANE_NAMES};
 pub use load::{read_source, MAX_FILE_BYTES, MAX_SOURCE_BYTES};
 pub use problem::Problem;
-pub use scene::{MAX_IMAGE_SIDE, MAX_RETINA, MAX_SAMPLES, MAX_TREE_DEPTH};
 pub use value::Type;
 
 use crate::ir::{self, ParamId, Scene};

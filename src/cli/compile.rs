@@ -8,6 +8,7 @@ use crate::codegen::wgsl::{shader_nodes, validate, MAX_SHADER_NODES};
 use crate::codegen::{emit_rust_from, emit_wgsl};
 use crate::deriv::gradient;
 use crate::ir::{infix, print_scene, Axis, Context, Field, NodeId, Scene};
+use crate::render::rules::wgsl_options;
 
 use super::render::{render_command, RenderArgs};
 use super::{invalid_shader, load_scene, EXIT_INTERNAL, EXIT_USAGE};
@@ -62,7 +63,7 @@ pub fn compile_command(args: &CompileArgs) -> u8 {
         Some(Emit::Gradient) => print!("{}", gradient_report(&scene)),
         Some(Emit::Rust) => print!("{}", emit_rust_from(&scene, Some(&args.scene))),
         Some(Emit::Wgsl) => {
-            let shader = emit_wgsl(&scene, Some(&args.scene));
+            let shader = emit_wgsl(&scene, Some(&args.scene), &wgsl_options());
             let nodes = shader_nodes(&scene);
             if nodes > MAX_SHADER_NODES {
                 // No device is given this shader, and naga's WGSL front end

@@ -23,6 +23,7 @@ use clap::Args;
 use serde::Serialize;
 
 use crate::codegen::wgsl::{shader_nodes, MAX_SHADER_NODES};
+use crate::ir::settings;
 use crate::ir::{Light, LightNodes, NodeId, ParamId, Projection, ProjectionNodes, Scene};
 use crate::render::camera::Frame;
 
@@ -424,35 +425,41 @@ impl Info {
             vec![format!("light {}", i + 1), kind.into(), at, rgb(color)]
         });
         table(&mut out, rows.collect());
-        let r = &self.render;
-        let off = |c: &Option<[f64; 3]>| c.as_ref().map_or("off".into(), rgb);
         out += "\nrender\n";
-        let rows = [
-            ("width", r.width.to_string()),
-            ("height", r.height.to_string()),
-            ("tree_depth", r.tree_depth.to_string()),
-            ("samples", r.samples.to_string()),
-            ("bisection", r.bisection.to_string()),
-            ("roots", r.roots.into()),
-            ("silhouette", off(&r.silhouette)),
-            ("boundary", off(&r.boundary)),
-            ("ambient", rgb(&r.ambient)),
-            ("background", rgb(&r.background)),
-            ("view", r.view.into()),
-            ("retina", r.retina.to_string()),
-            ("depth_cue", if r.depth_cue { "on" } else { "off" }.into()),
-            (
-                "orbit",
-                format!(
-                    "({}deg, {}deg)",
-                    number(r.orbit_degrees[0]),
-                    number(r.orbit_degrees[1])
-                ),
-            ),
-            ("opacity", number(r.opacity)),
-        ];
-        table(&mut out, rows.map(|(k, v)| vec![k.into(), v]).into());
+        let rows = settings::RENDER
+            .iter()
+            .map(|s| vec![s.name.to_string(), self.render.text(s.name)]);
+        table(&mut out, rows.collect());
         out
+    }
+}
+
+impl RenderInfo {
+    /// The render setting `name` as a scene would write it.
+    fn text(&self, name: &str) -> String {
+        let off = |c: &Option<[f64; 3]>| c.as_ref().map_or("off".into(), rgb);
+        match name {
+            "width" => self.width.to_string(),
+            "height" => self.height.to_string(),
+            "tree_depth" => self.tree_depth.to_string(),
+            "samples" => self.samples.to_string(),
+            "bisection" => self.bisection.to_string(),
+            "roots" => self.roots.into(),
+            "silhouette" => off(&self.silhouette),
+            "boundary" => off(&self.boundary),
+            "ambient" => rgb(&self.ambient),
+            "background" => rgb(&self.background),
+            "view" => self.view.into(),
+            "retina" => self.retina.to_string(),
+            "depth_cue" => if self.depth_cue { "on" } else { "off" }.into(),
+            "orbit" => format!(
+                "({}deg, {}deg)",
+                number(self.orbit_degrees[0]),
+                number(self.orbit_degrees[1])
+            ),
+            "opacity" => number(self.opacity),
+            other => unreachable!("imp4 info does not show the render setting `{other}`"),
+        }
     }
 }
 
@@ -513,5 +520,53 @@ fn list(items: &[String], empty: &str) -> String {
         empty.to_string()
     } else {
         items.join(", ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::check::check_source;
+
+    /// The JSON's render keys are the settings table's, the orbit's in
+    /// degrees, and the text shows every one: a new setting fails here
+    /// until `imp4 info` reports it.
+    #[test]
+    fn the_render_section_has_every_setting_of_the_table() {
+        let checked = check_source(
+            "scene.imp4",
+            "surface s { f(p) = length(p) - 1; domain = box(-2, 2); }\n\
+             camera { from = (0, 0, 0, 5); to = (0, 0, 0, 0); }\n\
+             light directional { direction = (0, 0, 0, -1); }\n",
+        );
+        let scene = checked.scene.expect("a scene");
+        let info = Info::of(&scene, "scene.imp4".into());
+        let json = serde_json::to_value(&info.render).unwrap();
+        let mut keys: Vec<&str> = json
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
+        let mut names: Vec<&str> = settings::RENDER
+            .iter()
+            .map(|s| {
+                if s.name == "orbit" {
+                    "orbit_degrees"
+                } else {
+                    s.name
+                }
+            })
+            .collect();
+        keys.sort_unstable();
+        names.sort_unstable();
+        assert_eq!(keys, names);
+        for setting in settings::RENDER {
+            assert!(
+                !info.render.text(setting.name).is_empty(),
+                "{}",
+                setting.name
+            );
+        }
     }
 }

@@ -30,8 +30,8 @@ use std::time::Instant;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::check::{MAX_IMAGE_SIDE, MAX_RETINA, MAX_SAMPLES, MAX_TREE_DEPTH};
 use crate::diagnostics::{colors, render_colored, Problem, Sources};
+use crate::ir::settings::{self, Setting};
 use crate::ir::{LookError, Roots, Scene, ViewMode};
 use crate::render::engine::{EngineError, Progress, Unit};
 use crate::render::gpu::GpuError;
@@ -44,7 +44,7 @@ use super::params::param_values;
 use super::{invalid_shader, EXIT_INTERNAL, EXIT_USAGE};
 
 /// The largest width or height, as in the language's `render` block.
-pub const MAX_SIZE: u32 = MAX_IMAGE_SIDE;
+pub const MAX_SIZE: u32 = settings::WIDTH.max();
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
@@ -57,24 +57,18 @@ pub struct RenderArgs {
     /// hit); with --animate, a pattern (out/depth-%04d.pfm).
     #[arg(long, value_name = "DEPTH.pfm")]
     pub depth: Option<PathBuf>,
-    /// Image width in pixels, instead of the scene's.
-    #[arg(long, value_name = "W")]
+    #[arg(long, value_name = "W", help = settings::WIDTH.flag_help())]
     pub width: Option<u32>,
-    /// Image height in pixels, instead of the scene's.
-    #[arg(long, value_name = "H")]
+    #[arg(long, value_name = "H", help = settings::HEIGHT.flag_help())]
     pub height: Option<u32>,
     /// Set a param for this run (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
-    /// Depth of the 16-tree, instead of the scene's `tree_depth`.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", help = settings::TREE_DEPTH.flag_help())]
     pub tree_depth: Option<u32>,
-    /// Samples per ray, instead of the scene's `samples`.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", help = settings::SAMPLES.flag_help())]
     pub samples: Option<u32>,
-    /// How rays find roots, instead of the scene's `roots`: `certified`
-    /// misses no thin part, `sampled` may.
-    #[arg(long, value_enum, value_name = "MODE")]
+    #[arg(long, value_enum, value_name = "MODE", help = settings::ROOTS.flag_help())]
     pub roots: Option<Roots>,
     /// What each 16-tree covers: `view`, the cells the camera's hyperplane
     /// meets (a still's default: a fraction of the build), or `domain`,
@@ -82,26 +76,26 @@ pub struct RenderArgs {
     /// camera). The picture is the same.
     #[arg(long, value_enum, value_name = "SCOPE")]
     pub trees: Option<TreeScope>,
-    /// What the picture shows, instead of the scene's `view`: `slice`, the
-    /// cross-section of M by the camera's hyperplane, or `volume`, all of
-    /// M as a 4D eye sees it, through a 3D retina shown as a volume.
-    #[arg(long, value_enum, value_name = "VIEW")]
+    #[arg(long, value_enum, value_name = "VIEW", help = settings::VIEW.flag_help())]
     pub view: Option<ViewMode>,
-    /// The volume view's retina side N (N^3 voxels), instead of the scene's
-    /// `retina`.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", help = settings::RETINA.flag_help())]
     pub retina: Option<u32>,
-    /// The volume view's orbit camera, yaw and pitch in degrees (30,20),
-    /// instead of the scene's `orbit`.
-    #[arg(long, value_name = "YAW,PITCH", allow_hyphen_values = true)]
+    /// In degrees, with an optional `deg` after each number.
+    #[arg(
+        long,
+        value_name = "YAW,PITCH",
+        allow_hyphen_values = true,
+        help = settings::ORBIT.flag_help()
+    )]
     pub orbit: Option<String>,
-    /// Tint the volume view's voxels by their place along over', blue-grey
-    /// to amber, instead of the scene's `depth_cue`.
-    #[arg(long, value_name = "on|off", value_parser = ["on", "off"])]
+    #[arg(
+        long,
+        value_name = "on|off",
+        value_parser = settings::DEPTH_CUE.words().to_vec(),
+        help = settings::DEPTH_CUE.flag_help()
+    )]
     pub depth_cue: Option<String>,
-    /// The opacity of each hit voxel in the volume view, in [0, 1],
-    /// instead of the scene's `opacity`.
-    #[arg(long, value_name = "A")]
+    #[arg(long, value_name = "A", help = settings::OPACITY.flag_help())]
     pub opacity: Option<f64>,
     /// Also write the retina's first-hit ray depths t as an NRRD volume
     /// (+inf where nothing is hit), for ParaView or 3D Slicer; in either
@@ -396,8 +390,11 @@ pub(super) fn print_notes(engine: &mut Engine) {
     }
 }
 
-/// `value` of the flag `--flag`, if it is in `lo..=hi`.
-pub fn check_flag(flag: &str, value: Option<u32>, lo: u32, hi: u32) -> Result<Option<u32>, String> {
+/// `value` of the flag that overrides `setting`, if it is within the
+/// setting's limits.
+pub fn check_flag(setting: &Setting, value: Option<u32>) -> Result<Option<u32>, String> {
+    let flag = setting.flag.expect("a setting with a flag");
+    let (lo, hi) = setting.limits();
     match value {
         Some(v) if !(lo..=hi).contains(&v) => {
             Err(format!("--{flag} {v}: must be between {lo} and {hi}"))
@@ -408,18 +405,18 @@ pub fn check_flag(flag: &str, value: Option<u32>, lo: u32, hi: u32) -> Result<Op
 
 pub(super) fn overrides(args: &RenderArgs) -> Result<Overrides, String> {
     Ok(Overrides {
-        width: check_flag("width", args.width, 1, MAX_SIZE)?,
-        height: check_flag("height", args.height, 1, MAX_SIZE)?,
-        tree_depth: check_flag("tree-depth", args.tree_depth, 0, MAX_TREE_DEPTH)?,
-        samples: check_flag("samples", args.samples, 1, MAX_SAMPLES)?,
+        width: check_flag(&settings::WIDTH, args.width)?,
+        height: check_flag(&settings::HEIGHT, args.height)?,
+        tree_depth: check_flag(&settings::TREE_DEPTH, args.tree_depth)?,
+        samples: check_flag(&settings::SAMPLES, args.samples)?,
         roots: args.roots,
         trees: args.trees.unwrap_or_default(),
         view: args.view,
-        retina: check_flag("retina", args.retina, 1, MAX_RETINA)?,
+        retina: check_flag(&settings::RETINA, args.retina)?,
         orbit: args.orbit.as_deref().map(orbit_flag).transpose()?,
         depth_cue: args.depth_cue.as_deref().map(|word| word == "on"),
         opacity: match args.opacity {
-            Some(a) if !(0.0..=1.0).contains(&a) => {
+            Some(a) if !settings::OPACITY.allowed().contains(a) => {
                 return Err(format!("--opacity {a}: must be between 0 and 1"))
             }
             opacity => opacity,
@@ -441,7 +438,7 @@ fn orbit_flag(text: &str) -> Result<(f64, f64), String> {
         degrees(yaw).ok_or_else(usage)?,
         degrees(pitch).ok_or_else(usage)?,
     );
-    if !(pitch > -90.0 && pitch < 90.0) {
+    if !settings::ORBIT_PITCH.contains(pitch.to_radians()) {
         return Err(format!(
             "--orbit {text}: the pitch must be between -90 and 90 degrees, exclusive"
         ));

@@ -11,8 +11,9 @@ use std::path::PathBuf;
 use clap::Args;
 use winit::event_loop::EventLoop;
 
-use super::render::{check_flag, MAX_SIZE};
+use super::render::check_flag;
 use super::{EXIT_ERRORS, EXIT_USAGE};
+use crate::ir::settings;
 use crate::render::Backend;
 use crate::view::session::{load, Session};
 use crate::view::window::{self, Wake};
@@ -34,8 +35,8 @@ pub struct ViewArgs {
 }
 
 pub fn view_command(args: &ViewArgs) -> u8 {
-    let sizes = check_flag("width", args.width, 1, MAX_SIZE)
-        .and_then(|w| Ok((w, check_flag("height", args.height, 1, MAX_SIZE)?)));
+    let sizes = check_flag(&settings::WIDTH, args.width)
+        .and_then(|w| Ok((w, check_flag(&settings::HEIGHT, args.height)?)));
     let (width, height) = match sizes {
         Ok(sizes) => sizes,
         Err(message) => {

@@ -49,6 +49,32 @@ impl Allowed {
             Allowed::Finite => x.is_finite(),
         }
     }
+
+    /// `value` as messages show it: in degrees where the range is.
+    pub fn show(self, value: f64) -> String {
+        match self {
+            Allowed::Open { degrees: true, .. } => format!("{} degrees", value.to_degrees()),
+            _ => format!("{value}"),
+        }
+    }
+}
+
+impl std::fmt::Display for Allowed {
+    /// The range as messages say it: "in [0, 1]", "greater than 0".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Allowed::Closed(lo, hi) => write!(f, "in [{lo}, {hi}]"),
+            Allowed::Open {
+                lo,
+                hi,
+                degrees: true,
+            } => write!(f, "in ({}, {}) degrees", lo.to_degrees(), hi.to_degrees()),
+            Allowed::Open { lo, hi, .. } => write!(f, "in ({lo}, {hi})"),
+            Allowed::AtLeast(lo) => write!(f, "at least {lo}"),
+            Allowed::Above(lo) => write!(f, "greater than {lo}"),
+            Allowed::Finite => f.write_str("finite"),
+        }
+    }
 }
 
 /// Why a camera has no frame (docs/language.md section 2).

@@ -20,6 +20,7 @@ mod expr;
 mod infix;
 mod look;
 mod print;
+pub mod settings;
 
 pub use expr::{
     max, min, Axis, BinaryOp, Context, Node, NodeId, ParamId, UnaryOp, MAX_EXPONENT,
@@ -201,6 +202,13 @@ impl Roots {
             Roots::Certified => "certified",
         }
     }
+
+    /// The mode a word of [`settings::ROOTS`] names.
+    pub fn from_word(word: &str) -> Option<Roots> {
+        [Roots::Sampled, Roots::Certified]
+            .into_iter()
+            .find(|mode| mode.word() == word)
+    }
 }
 
 /// What the picture shows (`render { view = ... }`, `--view`;
@@ -224,6 +232,13 @@ impl ViewMode {
             ViewMode::Slice => "slice",
             ViewMode::Volume => "volume",
         }
+    }
+
+    /// The view a word of [`settings::VIEW`] names.
+    pub fn from_word(word: &str) -> Option<ViewMode> {
+        [ViewMode::Slice, ViewMode::Volume]
+            .into_iter()
+            .find(|view| view.word() == word)
     }
 }
 

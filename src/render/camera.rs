@@ -23,7 +23,7 @@
 
 use glam::{DMat4, DVec4};
 
-use super::{ROOT_TOLERANCE, ROOT_TOLERANCE_RELATIVE};
+use super::rules::{ROOT_TOLERANCE, ROOT_TOLERANCE_RELATIVE};
 use crate::ir::{Camera, Projection};
 
 /// A ray `origin + t dir`, `t >= 0`, with `|dir| = 1`.

@@ -26,10 +26,12 @@ use std::ops::ControlFlow;
 use glam::{BVec4, DVec4};
 use rayon::prelude::*;
 
+use super::camera::Ray;
+use super::prepared::{Prepared, PreparedSurface};
 use super::roots::{certified_root, refine, sign_change, RayField};
-use super::{
-    distance_to_boundary, highlight, shade, slab_range, FieldEvaluator, Picture, Prepared,
-    PreparedSurface, Ray, RenderStats, Slabs, INTERVAL_GUARD,
+use super::rules::{
+    distance_to_boundary, highlight, shade, slab_range, FieldEvaluator, Picture, RenderStats,
+    Slabs, INTERVAL_GUARD,
 };
 use crate::ir::{Color, Roots};
 use crate::tree16::{self, kept_before, Cell};
@@ -187,7 +189,7 @@ impl<E: FieldEvaluator> Worker<'_, E> {
         limit: f64,
     ) -> Option<f64> {
         // The root cell is the domain: its planes also give the span.
-        let slabs = Slabs::new(ray);
+        let slabs = Slabs::new(ray.origin, ray.dir);
         let (t_lo, t_hi) = (
             slabs.planes(surface.domain.lo),
             slabs.planes(surface.domain.hi),

@@ -40,16 +40,20 @@
 
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{mpsc, Arc};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use super::gpu::{Gpu, GpuError, GpuRenderer};
+use super::builds::{BuildProgress, Builds, Built, Job};
+use super::camera::View;
+pub use super::error::EngineError;
+use super::error::GpuError;
+use super::gpu::{Gpu, GpuRenderer};
+use super::overrides::Overrides;
+use super::renderer::Renderer;
+use super::rules::{Picture, RenderStats};
 use super::volume::{self, Retina, Showing};
-use super::{BuildProgress, Fields, Overrides, Picture, RenderStats, Renderer, View};
-use crate::check::MAX_RETINA;
+use crate::ir::settings::SettingError;
 use crate::ir::{Camera, Look, LookError, Looks, RenderSettings, Scene, ViewMode, VolumeLook};
-use crate::tree16::{self, Slice, Tree16, TreeError};
+use crate::tree16::TreeError;
 
 /// Which renderer to use (imp4c's `--backend`).
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -61,48 +65,6 @@ pub enum Backend {
     Gpu,
     /// The GPU when there is an adapter, else the CPU (saying so on stderr).
     Auto,
-}
-
-/// Why the engine stopped.
-#[derive(Clone, Debug, PartialEq)]
-pub enum EngineError {
-    /// A 16-tree outgrew its budget.
-    Tree(TreeError),
-    /// The GPU failed where [`fall_back`] does not go on on the CPU.
-    Gpu(GpuError),
-    /// The params break a rule of the look (a degenerate camera, a colour
-    /// out of range); nothing was changed.
-    Look(LookError),
-}
-
-impl std::fmt::Display for EngineError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            EngineError::Tree(error) => error.fmt(f),
-            EngineError::Gpu(error) => error.fmt(f),
-            EngineError::Look(error) => error.fmt(f),
-        }
-    }
-}
-
-impl From<LookError> for EngineError {
-    fn from(error: LookError) -> EngineError {
-        EngineError::Look(error)
-    }
-}
-
-impl std::error::Error for EngineError {}
-
-impl From<TreeError> for EngineError {
-    fn from(error: TreeError) -> EngineError {
-        EngineError::Tree(error)
-    }
-}
-
-impl From<GpuError> for EngineError {
-    fn from(error: GpuError) -> EngineError {
-        EngineError::Gpu(error)
-    }
 }
 
 /// What the GPU's `error` makes of a render with `backend` (`Gpu` or
@@ -269,11 +231,11 @@ impl Engine {
         height: u32,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<Picture, EngineError> {
-        match self.renderer.prepared.settings.view {
+        match self.renderer.prepared().settings.view {
             ViewMode::Slice => self.cast(View::new(camera, width, height), progress),
             ViewMode::Volume => {
                 let start = Instant::now();
-                let prepared = &self.renderer.prepared;
+                let prepared = self.renderer.prepared();
                 let showing = Showing {
                     volume: prepared.look.volume,
                     background: prepared.look.background,
@@ -295,10 +257,10 @@ impl Engine {
         camera: &Camera,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<&Retina, EngineError> {
-        let side = self.renderer.prepared.settings.retina;
+        let side = self.renderer.prepared().settings.retina;
         // The rays first: under a view scope, they may install other trees.
         self.renderer.set_rays(View::retina(camera, side));
-        let key = RetinaKey::new(self.renderer.prepared.view, &self.renderer);
+        let key = RetinaKey::new(self.renderer.prepared().view, &self.renderer);
         if self.retina.as_ref().map(|(cast, _)| cast) != Some(&key) {
             // The old retina goes first: two at once could double the memory.
             self.retina = None;
@@ -413,70 +375,36 @@ impl Engine {
         self.cpu_stats.as_ref()
     }
 
-    /// Sets the samples per ray; nothing is rebuilt. Panics on 0, which
-    /// would cut a ray's span into no intervals (the checker and imp4c's
-    /// flags keep samples within the language's limits).
-    pub fn set_samples(&mut self, samples: u32) {
-        assert!(samples >= 1, "a ray needs at least one sample interval");
-        self.renderer.prepared.settings.samples = samples;
-    }
-
-    /// Sets the tree depth and builds the trees to it in the background;
-    /// the installed trees, right for the params, stay until then (depth 0
-    /// installs the plain trees at once). Panics above the tree's
-    /// [`tree16::MAX_DEPTH`].
-    pub fn set_tree_depth(&mut self, depth: u32) {
-        assert!(
-            depth <= tree16::MAX_DEPTH,
-            "tree depth {depth} > {}",
-            tree16::MAX_DEPTH
-        );
-        let settings = &mut self.renderer.prepared.settings;
-        if settings.tree_depth == depth && self.builds.pending.is_none() {
-            return;
+    /// Replaces the overrides of the scene's settings (the samples, the
+    /// tree depth, the view, the retina, the orbit, the opacity, the depth
+    /// cue, the size): nothing is cast again that the change leaves right,
+    /// and trees of a new depth are built in the background while the
+    /// installed ones, right for the params, draw the same picture (depth
+    /// 0 installs the plain trees at once). Overrides outside the settings
+    /// table's limits change nothing.
+    pub fn set_overrides(&mut self, overrides: Overrides) -> Result<(), SettingError> {
+        overrides.check()?;
+        let depth = |engine: &Engine| engine.renderer.prepared().settings.tree_depth;
+        let old_depth = depth(self);
+        self.renderer.set_overrides(overrides);
+        if depth(self) == old_depth && self.builds.pending.is_none() {
+            return Ok(());
         }
-        settings.tree_depth = depth;
-        if depth == 0 {
-            self.install_plain_trees(None);
+        if depth(self) == 0 {
+            self.renderer.install_plain_trees(None);
         }
         self.build_in_background();
+        Ok(())
     }
 
-    /// Shows the slice view or the volume view from the next render on.
-    pub fn set_view_mode(&mut self, view: ViewMode) {
-        self.renderer.prepared.settings.view = view;
-    }
-
-    /// Sets the volume view's retina side. Panics outside 1 ..=
-    /// [`MAX_RETINA`], which the checker and the flags keep to.
-    pub fn set_retina(&mut self, side: u32) {
-        assert!(
-            (1..=MAX_RETINA).contains(&side),
-            "retina side {side} outside 1..={MAX_RETINA}"
-        );
-        self.renderer.prepared.settings.retina = side;
-    }
-
-    /// Replaces the volume view's orbit (yaw, pitch, in radians), for this
-    /// and every later look; nothing is cast again.
-    pub fn set_orbit(&mut self, yaw: f64, pitch: f64) {
-        self.renderer.set_orbit(yaw, pitch);
-    }
-
-    /// Replaces each hit voxel's opacity in the volume view, for this and
-    /// every later look; nothing is cast again.
-    pub fn set_opacity(&mut self, opacity: f64) {
-        self.renderer.set_opacity(opacity);
-    }
-
-    /// Turns the volume view's depth cue on or off; nothing is cast again.
-    pub fn set_depth_cue(&mut self, depth_cue: bool) {
-        self.renderer.prepared.settings.depth_cue = depth_cue;
+    /// The overrides in force.
+    pub fn overrides(&self) -> &Overrides {
+        self.renderer.overrides()
     }
 
     /// The camera, lights, materials and rotations of the params set last.
     pub fn look(&self) -> &Look {
-        &self.renderer.prepared.look
+        &self.renderer.prepared().look
     }
 
     /// Takes new param values: their look at once, and, for the surfaces
@@ -488,10 +416,9 @@ impl Engine {
     pub fn set_params(&mut self, params: Vec<f64>) -> Result<(), LookError> {
         let look = self.looks.at(&params)?;
         self.renderer.set_look(look);
-        let changed = self.renderer.fields.changed(&self.renderer.params, &params);
-        self.renderer.params = params;
+        let changed = self.renderer.take_params(params);
         if changed.contains(&true) {
-            self.install_plain_trees(Some(&changed));
+            self.renderer.install_plain_trees(Some(&changed));
             self.build_in_background();
         }
         Ok(())
@@ -549,28 +476,10 @@ impl Engine {
         Ok(())
     }
 
-    /// Installs plain trees for the installed params: for the surfaces
-    /// `wanted` says, or for all.
-    fn install_plain_trees(&mut self, wanted: Option<&[bool]>) {
-        let plain = self
-            .renderer
-            .fields
-            .build_trees(
-                &self.renderer.params,
-                0,
-                wanted,
-                &self.renderer.slices(),
-                &|| false,
-                &|_| {},
-            )
-            .expect("a tree of depth 0 is its root alone");
-        self.renderer.install_trees(plain);
-    }
-
     /// Cancels any background build, then starts one for the installed
     /// params of every tree not of the settings' depth, if there is one.
     fn build_in_background(&mut self) {
-        let depth = self.renderer.prepared.settings.tree_depth;
+        let depth = self.renderer.prepared().settings.tree_depth;
         let wanted: Vec<bool> = self
             .renderer
             .surfaces()
@@ -580,162 +489,14 @@ impl Engine {
         if wanted.contains(&true) {
             let job = Job {
                 generation: 0,
-                params: self.renderer.params.clone(),
+                params: self.renderer.params().to_vec(),
                 depth,
                 wanted,
                 slices: self.renderer.slices(),
             };
-            self.builds.start(&self.renderer.fields, job);
+            self.builds.start(self.renderer.fields(), job);
         } else {
             self.builds.cancel();
-        }
-    }
-}
-
-/// A tree build asked of the build thread.
-struct Job {
-    generation: u64,
-    params: Vec<f64>,
-    depth: u32,
-    /// By surface, whether to build its tree.
-    wanted: Vec<bool>,
-    /// By surface, the hyperplane to build it for ([`super::TreeScope`]).
-    slices: Vec<Option<Slice>>,
-}
-
-/// A build's trees (`Some` for those it was asked for).
-struct Built {
-    generation: u64,
-    trees: Result<Vec<Option<Tree16>>, TreeError>,
-}
-
-/// The background builds: a generation counter and, from the first
-/// background build on, the one thread that builds.
-#[derive(Default)]
-struct Builds {
-    /// The newest request's number; a build of an older one is stale.
-    latest: Arc<AtomicU64>,
-    /// The request whose trees are wanted and not yet installed.
-    pending: Option<u64>,
-    thread: Option<BuildThread>,
-}
-
-struct BuildThread {
-    jobs: mpsc::Sender<Job>,
-    built: mpsc::Receiver<Built>,
-    handle: JoinHandle<()>,
-}
-
-impl Builds {
-    /// Makes every build under way stale, and wants none.
-    fn cancel(&mut self) {
-        self.latest.fetch_add(1, Ordering::Relaxed);
-        self.pending = None;
-    }
-
-    /// Wants the `wanted` trees of `params` at `depth`, cancelling any older build.
-    /// Starts `job`, numbered here.
-    fn start(&mut self, fields: &Fields, job: Job) {
-        let generation = self.latest.fetch_add(1, Ordering::Relaxed) + 1;
-        self.pending = Some(generation);
-        let thread = self
-            .thread
-            .get_or_insert_with(|| BuildThread::spawn(fields.clone(), Arc::clone(&self.latest)));
-        let job = Job { generation, ..job };
-        if thread.jobs.send(job).is_err() {
-            // The thread is gone only if a build panicked: say so here.
-            self.rethrow();
-        }
-    }
-
-    /// The wanted build's trees once it is done (waiting for them when
-    /// `wait`), throwing away what stale builds sent. A panic on the build
-    /// thread resumes here.
-    fn finished(&mut self, wait: bool) -> Option<Built> {
-        let generation = self.pending?;
-        let thread = self.thread.as_ref().expect("a pending build has a thread");
-        loop {
-            let built = if wait {
-                thread
-                    .built
-                    .recv()
-                    .map_err(|_| mpsc::TryRecvError::Disconnected)
-            } else {
-                thread.built.try_recv()
-            };
-            match built {
-                Ok(built) if built.generation == generation => {
-                    self.pending = None;
-                    return Some(built);
-                }
-                Ok(_) => {}
-                Err(mpsc::TryRecvError::Empty) => return None,
-                Err(mpsc::TryRecvError::Disconnected) => self.rethrow(),
-            }
-        }
-    }
-
-    /// Resumes the build thread's panic on this thread.
-    fn rethrow(&mut self) -> ! {
-        let thread = self.thread.take().expect("a build thread");
-        match thread.handle.join() {
-            Err(panic) => std::panic::resume_unwind(panic),
-            Ok(()) => panic!("the tree build thread ended while the engine lives"),
-        }
-    }
-}
-
-impl BuildThread {
-    /// The thread builds the newest job it has (older ones are stale) with
-    /// the tree's own rayon parallelism, and sends the trees unless they
-    /// went stale meanwhile. It ends when the engine drops `jobs`.
-    fn spawn(fields: Fields, latest: Arc<AtomicU64>) -> BuildThread {
-        let (jobs, inbox) = mpsc::channel::<Job>();
-        let (outbox, built) = mpsc::channel();
-        let handle = std::thread::Builder::new()
-            .name("imp4 trees".to_string())
-            .spawn(move || {
-                while let Ok(mut job) = inbox.recv() {
-                    while let Ok(newer) = inbox.try_recv() {
-                        job = newer;
-                    }
-                    let generation = job.generation;
-                    let stale = || latest.load(Ordering::Relaxed) != generation;
-                    if stale() {
-                        continue;
-                    }
-                    let trees = fields.build_trees(
-                        &job.params,
-                        job.depth,
-                        Some(&job.wanted),
-                        &job.slices,
-                        &stale,
-                        &|_| {},
-                    );
-                    let built = Built { generation, trees };
-                    if !stale() && outbox.send(built).is_err() {
-                        return;
-                    }
-                }
-            })
-            .expect("the OS starts a thread");
-        BuildThread {
-            jobs,
-            built,
-            handle,
-        }
-    }
-}
-
-impl Drop for Builds {
-    /// Cancels the build under way and waits for the thread to end, so
-    /// that no build outlives its engine.
-    fn drop(&mut self) {
-        if let Some(thread) = self.thread.take() {
-            self.latest.fetch_add(1, Ordering::Relaxed);
-            drop(thread.jobs);
-            // A panic there was reported by the hook; the engine is gone.
-            let _ = thread.handle.join();
         }
     }
 }

@@ -12,7 +12,7 @@
 
 use glam::DVec4;
 
-use super::FieldEvaluator;
+use super::rules::FieldEvaluator;
 use crate::deriv::gradient;
 use crate::eval::{Evaluator, IntervalEvaluator, Tape};
 use crate::interval::Interval;

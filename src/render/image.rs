@@ -18,7 +18,7 @@ use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use super::Picture;
+use super::rules::Picture;
 
 /// The PNG encoder's buffer before it compresses: a few rows, not the image.
 const PNG_CHUNK: usize = 1 << 16;

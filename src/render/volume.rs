@@ -34,7 +34,7 @@
 use glam::{DVec2, DVec3, Vec3};
 use rayon::prelude::*;
 
-use super::Picture;
+use super::rules::Picture;
 use crate::ir::{Color, VolumeLook};
 
 /// The orbit camera's full vertical angle.

@@ -16,7 +16,7 @@ use super::gizmo;
 use super::session::Session;
 use super::state::Input;
 use super::turn::Plane;
-use crate::check::{MAX_RETINA, MAX_SAMPLES, MAX_TREE_DEPTH};
+use crate::ir::settings;
 use crate::ir::ViewMode;
 
 /// The side panel's width, in points.
@@ -156,14 +156,14 @@ fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
     ui.strong("Render");
     let mut samples = state.samples;
     if ui
-        .add(egui::Slider::new(&mut samples, 1..=MAX_SAMPLES.min(1024)).text("samples"))
+        .add(egui::Slider::new(&mut samples, 1..=settings::SAMPLES.max().min(1024)).text("samples"))
         .changed()
     {
         actions.push(Action::Input(Input::SetSamples(samples)));
     }
     let mut depth = state.tree_depth;
     if ui
-        .add(egui::Slider::new(&mut depth, 0..=MAX_TREE_DEPTH).text("tree depth"))
+        .add(egui::Slider::new(&mut depth, 0..=settings::TREE_DEPTH.max()).text("tree depth"))
         .changed()
     {
         actions.push(Action::Input(Input::SetTreeDepth(depth)));
@@ -202,7 +202,7 @@ fn volume_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
     let mut side = state.retina;
     if ui
         .add(
-            egui::Slider::new(&mut side, 1..=MAX_RETINA)
+            egui::Slider::new(&mut side, 1..=settings::RETINA.max())
                 .logarithmic(true)
                 .text("retina side"),
         )

@@ -45,7 +45,7 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec4;
 
-use crate::check::{MAX_IMAGE_SIDE, MAX_RETINA, MAX_SAMPLES, MAX_TREE_DEPTH};
+use crate::ir::settings::{self, Setting};
 use crate::ir::{Camera, Param, Projection, Scene};
 use crate::render::image::{write_atomic, write_png};
 use crate::render::Picture;
@@ -364,9 +364,10 @@ fn check_param(param: &Param, value: f64) -> Result<(), SaveError> {
 }
 
 /// The render settings the view fixes, as text, checked against the
-/// checker's limits.
+/// settings table's limits.
 fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, String)>, SaveError> {
-    let count = |key: &'static str, value: u32, lo: u32, hi: u32| {
+    let count = |setting: &Setting, value: u32| {
+        let (key, (lo, hi)) = (setting.name, setting.limits());
         if (lo..=hi).contains(&value) {
             Ok((key, value.to_string()))
         } else {
@@ -378,14 +379,14 @@ fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, String)>, Save
         }
     };
     let mut settings = vec![
-        count("width", view.width, 1, MAX_IMAGE_SIDE)?,
-        count("height", view.height, 1, MAX_IMAGE_SIDE)?,
+        count(&settings::WIDTH, view.width)?,
+        count(&settings::HEIGHT, view.height)?,
     ];
     if let Some(samples) = view.samples {
-        settings.push(count("samples", samples, 1, MAX_SAMPLES)?);
+        settings.push(count(&settings::SAMPLES, samples)?);
     }
     if let Some(depth) = view.tree_depth {
-        settings.push(count("tree_depth", depth, 0, MAX_TREE_DEPTH)?);
+        settings.push(count(&settings::TREE_DEPTH, depth)?);
     }
     match view.mode {
         None => {}
@@ -402,7 +403,7 @@ fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, String)>, Save
                     what: "the orbit's yaw".into(),
                 });
             }
-            if pitch.is_nan() || pitch.abs() >= std::f64::consts::FRAC_PI_2 {
+            if !settings::ORBIT_PITCH.contains(pitch) {
                 return Err(SaveError::OutOfRange {
                     what: "the orbit's pitch".into(),
                     value: pitch,
@@ -410,10 +411,10 @@ fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, String)>, Save
                 });
             }
             settings.push(("view", "volume".into()));
-            settings.push(count("retina", retina, 1, MAX_RETINA)?);
+            settings.push(count(&settings::RETINA, retina)?);
             let orbit = format!("({}, {})", signed_angle(yaw), signed_angle(pitch));
             settings.push(("orbit", orbit));
-            if !(0.0..=1.0).contains(&opacity) {
+            if !settings::OPACITY.allowed().contains(opacity) {
                 return Err(SaveError::OutOfRange {
                     what: "the volume view's opacity".into(),
                     value: opacity,

@@ -40,8 +40,9 @@ use std::f64::consts::{PI, TAU};
 use glam::{DMat4, DVec4};
 
 use super::turn::{self, Plane};
-use crate::ir::{Camera, Look, Projection, Scene, ViewMode};
-use crate::render::Frame;
+use crate::ir::settings::{self, Setting};
+use crate::ir::{Camera, Look, Projection, RenderSettings, Scene, ViewMode};
+use crate::render::{Frame, Overrides};
 
 /// Radians of turn per point of mouse motion: half a turn across about
 /// 300 points.
@@ -158,15 +159,13 @@ pub struct ViewState {
     /// The distance to `to` (or the orthographic height) over the home one.
     zoom: f64,
     pub params: Vec<ParamSlider>,
+    /// The scene's own settings, which the panel's start from.
+    scene_settings: RenderSettings,
     pub samples: u32,
     pub tree_depth: u32,
-    scene_samples: u32,
-    scene_tree_depth: u32,
     pub view: ViewMode,
-    scene_view: ViewMode,
     /// The volume view's retina side when the picture is full.
     pub retina: u32,
-    scene_retina: u32,
     /// The look's orbit (yaw, pitch), which the params may drive.
     home_orbit: (f64, f64),
     /// What the user's cube orbit adds to it.
@@ -176,7 +175,6 @@ pub struct ViewState {
     /// The user's opacity, which replaces the look's while set.
     chosen_opacity: Option<f64>,
     pub depth_cue: bool,
-    scene_depth_cue: bool,
 }
 
 impl ViewState {
@@ -187,20 +185,16 @@ impl ViewState {
             shift: DVec4::ZERO,
             zoom: 1.0,
             params: scene.params.iter().map(ParamSlider::new).collect(),
+            scene_settings: scene.render,
             samples: scene.render.samples,
             tree_depth: scene.render.tree_depth,
-            scene_samples: scene.render.samples,
-            scene_tree_depth: scene.render.tree_depth,
             view: scene.render.view,
-            scene_view: scene.render.view,
             retina: scene.render.retina,
-            scene_retina: scene.render.retina,
             home_orbit: orbit_of(&scene.default_look()),
             orbit_turn: (0.0, 0.0),
             home_opacity: scene.default_look().volume.opacity,
             chosen_opacity: None,
             depth_cue: scene.render.depth_cue,
-            scene_depth_cue: scene.render.depth_cue,
         }
     }
 
@@ -220,22 +214,30 @@ impl ViewState {
                 slider.value = old.value.clamp(slider.range.0, slider.range.1);
             }
         }
-        if self.samples != self.scene_samples {
-            next.samples = self.samples;
-        }
-        if self.tree_depth != self.scene_tree_depth {
-            next.tree_depth = self.tree_depth;
-        }
-        if self.view != self.scene_view {
-            next.view = self.view;
-        }
-        if self.retina != self.scene_retina {
-            next.retina = self.retina;
-        }
-        if self.depth_cue != self.scene_depth_cue {
-            next.depth_cue = self.depth_cue;
-        }
+        let chosen = self.chosen_settings();
+        let settings = chosen.settings(&next.scene_settings);
+        next.samples = settings.samples;
+        next.tree_depth = settings.tree_depth;
+        next.view = settings.view;
+        next.retina = settings.retina;
+        next.depth_cue = settings.depth_cue;
         next
+    }
+
+    /// The panel's settings that differ from the scene's.
+    fn chosen_settings(&self) -> Overrides {
+        fn chosen<T: PartialEq>(value: T, own: T) -> Option<T> {
+            (value != own).then_some(value)
+        }
+        let scene = &self.scene_settings;
+        Overrides {
+            samples: chosen(self.samples, scene.samples),
+            tree_depth: chosen(self.tree_depth, scene.tree_depth),
+            view: chosen(self.view, scene.view),
+            retina: chosen(self.retina, scene.retina),
+            depth_cue: chosen(self.depth_cue, scene.depth_cue),
+            ..Overrides::default()
+        }
     }
 
     /// Takes the scene's camera, orbit and opacity at new param values
@@ -323,10 +325,8 @@ impl ViewState {
 
     /// Samples and tree depth when the panel changed them from the scene's.
     pub fn setting_overrides(&self) -> (Option<u32>, Option<u32>) {
-        (
-            (self.samples != self.scene_samples).then_some(self.samples),
-            (self.tree_depth != self.scene_tree_depth).then_some(self.tree_depth),
-        )
+        let chosen = self.chosen_settings();
+        (chosen.samples, chosen.tree_depth)
     }
 
     pub fn apply(&mut self, input: Input) {
@@ -370,7 +370,7 @@ impl ViewState {
                 self.zoom = 1.0;
                 self.orbit_turn = (0.0, 0.0);
                 self.chosen_opacity = None;
-                self.depth_cue = self.scene_depth_cue;
+                self.depth_cue = self.scene_settings.depth_cue;
             }
             Input::TurnBy { plane, angle } => self.turn(plane, angle),
             Input::SetAngle { plane, angle } => {
@@ -389,8 +389,8 @@ impl ViewState {
                     }
                 }
             }
-            Input::SetSamples(samples) => self.samples = samples,
-            Input::SetTreeDepth(depth) => self.tree_depth = depth,
+            Input::SetSamples(samples) => self.samples = within(&settings::SAMPLES, samples),
+            Input::SetTreeDepth(depth) => self.tree_depth = within(&settings::TREE_DEPTH, depth),
             Input::ToggleView => {
                 self.view = match self.view {
                     ViewMode::Slice => ViewMode::Volume,
@@ -398,7 +398,7 @@ impl ViewState {
                 }
             }
             Input::SetView(view) => self.view = view,
-            Input::SetRetina(side) => self.retina = side,
+            Input::SetRetina(side) => self.retina = within(&settings::RETINA, side),
             Input::SetOrbit { yaw, pitch } => self.set_orbit(yaw, pitch),
             Input::SetOpacity(opacity) => {
                 if !opacity.is_nan() {
@@ -447,6 +447,12 @@ fn wrap_angle(angle: f64) -> f64 {
 /// where that is steeper (the checker allows up to 90 degrees, open).
 fn clamp_pitch(pitch: f64, home: f64) -> f64 {
     pitch.clamp(home.min(-PITCH_LIMIT), home.max(PITCH_LIMIT))
+}
+
+/// `value` clamped into an integer setting's limits.
+fn within(setting: &Setting, value: u32) -> u32 {
+    let (lo, hi) = setting.limits();
+    value.clamp(lo, hi)
 }
 
 #[cfg(test)]

@@ -264,12 +264,26 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
         }
         Request::Samples(samples) => {
             if let Some(engine) = engine {
-                engine.set_samples(samples);
+                let samples = Some(samples);
+                let overrides = Overrides {
+                    samples,
+                    ..*engine.overrides()
+                };
+                if let Err(error) = engine.set_overrides(overrides) {
+                    reply(Reply::Failed(format!("error: {error}")));
+                }
             }
         }
         Request::TreeDepth(depth) => {
             if let Some(engine) = engine {
-                engine.set_tree_depth(depth);
+                let tree_depth = Some(depth);
+                let overrides = Overrides {
+                    tree_depth,
+                    ..*engine.overrides()
+                };
+                if let Err(error) = engine.set_overrides(overrides) {
+                    reply(Reply::Failed(format!("error: {error}")));
+                }
             }
         }
         Request::Render(job) => {
@@ -304,10 +318,8 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
                 )));
                 return;
             };
-            set_view(engine, &job);
-            let saved = engine
-                .finish_trees()
-                .map_err(EngineError::from)
+            let saved = set_view(engine, &job)
+                .and_then(|()| engine.finish_trees().map_err(EngineError::from))
                 .and_then(|()| engine.render(&job.camera, job.width, job.height, &|_| {}))
                 .map_err(|e| format!("cannot save the view: {e}"))
                 .and_then(|picture| write(&picture));
@@ -318,18 +330,22 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
 
 /// Shows `job`'s view, retina side, orbit, opacity and depth cue from the
 /// next render on.
-fn set_view(engine: &mut Engine, job: &RenderJob) {
-    engine.set_view_mode(job.view);
-    engine.set_retina(job.retina);
-    engine.set_orbit(job.orbit.0, job.orbit.1);
-    engine.set_opacity(job.opacity);
-    engine.set_depth_cue(job.depth_cue);
+fn set_view(engine: &mut Engine, job: &RenderJob) -> Result<(), EngineError> {
+    let overrides = Overrides {
+        view: Some(job.view),
+        retina: Some(job.retina),
+        orbit: Some(job.orbit),
+        opacity: Some(job.opacity),
+        depth_cue: Some(job.depth_cue),
+        ..*engine.overrides()
+    };
+    Ok(engine.set_overrides(overrides)?)
 }
 
 /// Sets `job`'s view and, in the volume view, casts its retina unless the
 /// engine's last one is still right; returns how long a cast took.
 fn cast_retina(engine: &mut Engine, job: &RenderJob) -> Result<Option<Duration>, EngineError> {
-    set_view(engine, job);
+    set_view(engine, job)?;
     if job.view == ViewMode::Slice {
         return Ok(None);
     }

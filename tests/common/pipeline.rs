@@ -53,6 +53,7 @@ use imp4::deriv::gradient;
 use imp4::eval::{gradient_tape, IntervalEvaluator, PointEvaluator, Tape};
 use imp4::interval::Interval;
 use imp4::ir::{BinaryOp, Context, Field, Node, NodeId, Scene};
+use imp4::render::rules::wgsl_options;
 use imp4::render::{Overrides, Renderer, TreeScope};
 
 use super::scene_gen::{Entropy, GeneratedScene, SplitMix};
@@ -348,10 +349,10 @@ fn generated_code(scene: &Scene, text: &str) {
             );
         }
     }
-    let wgsl = emit_wgsl(scene, None);
+    let wgsl = emit_wgsl(scene, None, &wgsl_options());
     assert_eq!(
         wgsl,
-        emit_wgsl(&again, None),
+        emit_wgsl(&again, None, &wgsl_options()),
         "emit_wgsl differs between two checks\n{text}"
     );
     if let Err(invalid) = validate(&wgsl) {

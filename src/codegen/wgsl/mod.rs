@@ -36,15 +36,16 @@
 //!   on the scene.
 //! - Every shader is checked by [`validate`] (naga's WGSL front end and
 //!   validator) before it reaches a device.
+//! - The renderer's rules that the fixed part reads (tolerances, guards,
+//!   the certified search's limits) come in an [`Options`], as naga's
+//!   back ends take theirs: the GPU backend fills it from the rules both
+//!   backends follow (`render::rules::wgsl_options`), and this module
+//!   names nothing above it.
 
 use std::path::Path;
 
 use crate::deriv::gradient;
 use crate::ir::{Axis, BinaryOp, Field, NodeId, Scene, UnaryOp};
-use crate::render::roots::{MAX_PARTS, MAX_SPLITS};
-use crate::render::{
-    BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE, ROOT_TOLERANCE_RELATIVE, SILHOUETTE_COS,
-};
 use crate::tree16::MAX_DEPTH as MAX_TREE_DEPTH;
 
 use super::emit::{Body, Expr, Language, Operand, Place, Prec, Scope, Split};
@@ -81,10 +82,29 @@ pub const ENCLOSE_ENTRY_POINT: &str = "enclose";
 /// 8 x 8 block of pixels (its `main` numbers them by `8u`).
 pub const WORKGROUP_SIDE: u32 = 8;
 
+/// The renderer's rules that the shader reads: see the module doc.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Options {
+    /// The certified search's most halvings of a part, and the most parts
+    /// it holds at once.
+    pub max_splits: u32,
+    pub max_parts: u32,
+    /// The silhouette band, as a bound on |n . dir|.
+    pub silhouette_cos: f64,
+    /// The boundary band, in pixels.
+    pub boundary_pixels: f64,
+    /// How far a leaf's t-range is widened, in sample intervals.
+    pub interval_guard: f64,
+    /// A bracket's length below which refinement stops: in pixels at its
+    /// distance, and relative to that distance.
+    pub root_tolerance: f64,
+    pub root_tolerance_relative: f64,
+}
+
 /// The shader for `scene`, which every pipeline and the tests' samplers
 /// can use: its generated part, then the fixed files; `source`, if given,
 /// is named in the header.
-pub fn emit_wgsl(scene: &Scene, source: Option<&Path>) -> String {
+pub fn emit_wgsl(scene: &Scene, source: Option<&Path>, options: &Options) -> String {
     let fixed = [
         MATH_WGSL,
         INTERVAL_WGSL,
@@ -92,15 +112,15 @@ pub fn emit_wgsl(scene: &Scene, source: Option<&Path>) -> String {
         CERTIFIED_WGSL,
         SAMPLE_WGSL,
     ];
-    with_fixed(emit_scene_part(scene, source), &fixed)
+    with_fixed(emit_scene_part(scene, source, options), &fixed)
 }
 
 /// The shader of `scene`'s sampled pipelines: [`emit_wgsl`]'s without the
 /// interval code, which such a pipeline never runs and lavapipe would
 /// compile all the same, and without the tests' samplers.
-pub fn emit_sampled_wgsl(scene: &Scene) -> String {
+pub fn emit_sampled_wgsl(scene: &Scene, options: &Options) -> String {
     let fixed = [MATH_WGSL, RAYCAST_WGSL, SAMPLED_WGSL];
-    with_fixed(scene_part(scene, None, Intervals::Without), &fixed)
+    with_fixed(scene_part(scene, None, options, Intervals::Without), &fixed)
 }
 
 fn with_fixed(mut out: String, fixed: &[&str]) -> String {
@@ -120,11 +140,16 @@ enum Intervals {
 
 /// The part of the shader that depends on the scene (what the snapshot
 /// tests review): constants, dispatchers and each surface's functions.
-pub fn emit_scene_part(scene: &Scene, source: Option<&Path>) -> String {
-    scene_part(scene, source, Intervals::With)
+pub fn emit_scene_part(scene: &Scene, source: Option<&Path>, options: &Options) -> String {
+    scene_part(scene, source, options, Intervals::With)
 }
 
-fn scene_part(scene: &Scene, source: Option<&Path>, intervals: Intervals) -> String {
+fn scene_part(
+    scene: &Scene,
+    source: Option<&Path>,
+    options: &Options,
+    intervals: Intervals,
+) -> String {
     let mut w = Writer::new();
     header(&mut w, "wgsl", source);
     w.line("// The scene's part of the ray-cast shader; the fixed part follows it.");
@@ -134,19 +159,19 @@ fn scene_part(scene: &Scene, source: Option<&Path>, intervals: Intervals) -> Str
         ("LIGHT_SLOTS", light_slots(scene.looks.lights.len())),
         ("PARAM_SLOTS", param_slots(scene.params.len())),
         ("MAX_TREE_DEPTH", MAX_TREE_DEPTH as usize),
-        ("MAX_SPLITS", MAX_SPLITS as usize),
-        ("MAX_PARTS", MAX_PARTS as usize),
+        ("MAX_SPLITS", options.max_splits as usize),
+        ("MAX_PARTS", options.max_parts as usize),
     ];
     for (name, value) in counts {
         w.line(&format!("const {name}: u32 = {value}u;"));
     }
-    // The renderer's rules, shared with the CPU backend (src/render/mod.rs).
+    // The renderer's rules, shared with the CPU backend (src/render/rules.rs).
     let rules = [
-        ("SILHOUETTE_COS", SILHOUETTE_COS),
-        ("BOUNDARY_PIXELS", BOUNDARY_PIXELS),
-        ("INTERVAL_GUARD", INTERVAL_GUARD),
-        ("ROOT_TOLERANCE", ROOT_TOLERANCE),
-        ("ROOT_TOLERANCE_RELATIVE", ROOT_TOLERANCE_RELATIVE),
+        ("SILHOUETTE_COS", options.silhouette_cos),
+        ("BOUNDARY_PIXELS", options.boundary_pixels),
+        ("INTERVAL_GUARD", options.interval_guard),
+        ("ROOT_TOLERANCE", options.root_tolerance),
+        ("ROOT_TOLERANCE_RELATIVE", options.root_tolerance_relative),
     ];
     for (name, value) in rules {
         w.line(&format!("const {name}: f32 = {:?};", value as f32));

@@ -50,9 +50,10 @@ use std::time::{Duration, Instant};
 
 use glam::{DVec3, DVec4, Vec3};
 
-use super::{Picture, Renderer};
+use super::renderer::Renderer;
+use super::rules::{wgsl_options, Picture};
 use crate::codegen::wgsl::{
-    emit_sampled_wgsl, emit_wgsl, light_slots, param_slots, shader_nodes, validate, InvalidShader,
+    emit_sampled_wgsl, emit_wgsl, light_slots, param_slots, shader_nodes, validate,
     CERTIFIED_OVERRIDE, ENTRY_POINT, MAX_SHADER_NODES, WORKGROUP_SIDE,
 };
 use crate::ir::{Light, Roots, Scene};
@@ -63,64 +64,7 @@ use layout::StructBytes;
 /// Bytes per pixel of the output: a `vec4<f32>` of colour and depth.
 const PIXEL_BYTES: u64 = 16;
 
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum GpuError {
-    /// No adapter: no GPU and no software Vulkan driver (lavapipe).
-    NoAdapter,
-    /// The adapter refused a device.
-    Device(String),
-    /// The generated shader failed naga's validation: a bug in imp4.
-    InvalidShader(InvalidShader),
-    /// The trees need more storage than one buffer binding may hold.
-    TreeTooLarge { bytes: u64, limit: u64 },
-    /// The fields are too large to compile into a shader in reasonable time.
-    FieldTooLarge { nodes: usize },
-    /// The surfaces do not fit in one storage buffer binding.
-    TooManySurfaces { surfaces: usize, limit: usize },
-    /// An error the device reported while building or running.
-    Runtime(String),
-    /// A wait for the device passed its limit ([`tile_timeout`]).
-    Timeout { limit: Duration },
-}
-
-impl std::fmt::Display for GpuError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            GpuError::NoAdapter => write!(
-                f,
-                "no GPU adapter found (without a GPU, Mesa's lavapipe provides one: \
-                 apt-get install mesa-vulkan-drivers); use --backend cpu"
-            ),
-            GpuError::Device(message) => write!(f, "the GPU refused a device: {message}"),
-            GpuError::InvalidShader(invalid) => invalid.fmt(f),
-            GpuError::TreeTooLarge { bytes, limit } => write!(
-                f,
-                "the 16-trees need {bytes} bytes on the GPU, more than its limit of {limit} \
-                 for one buffer: lower `tree_depth` (or pass --tree-depth), or use --backend cpu"
-            ),
-            GpuError::FieldTooLarge { nodes } => write!(
-                f,
-                "the fields and their gradients have {nodes} nodes, more than the GPU backend \
-                 compiles ({MAX_SHADER_NODES}): use --backend cpu"
-            ),
-            GpuError::TooManySurfaces { surfaces, limit } => write!(
-                f,
-                "the scene has {surfaces} surfaces, and the GPU backend takes at most {limit} \
-                 on this GPU: use --backend cpu"
-            ),
-            GpuError::Runtime(message) => write!(f, "the GPU reported an error: {message}"),
-            GpuError::Timeout { limit } => write!(
-                f,
-                "the GPU did not finish a tile within {} s (the limit for one tile; \
-                 IMP4_GPU_TIMEOUT_MS sets it in milliseconds): lower `samples`, `bisection` \
-                 or `tree_depth`, or use --backend cpu",
-                limit.as_secs_f64()
-            ),
-        }
-    }
-}
-
-impl std::error::Error for GpuError {}
+pub use super::error::GpuError;
 
 /// A device and its queue on the best adapter there is.
 pub struct Gpu {
@@ -294,8 +238,9 @@ impl GpuRenderer {
         if nodes > MAX_SHADER_NODES {
             return Err(GpuError::FieldTooLarge { nodes });
         }
-        let source = emit_wgsl(scene, None);
-        let sampled_source = emit_sampled_wgsl(scene);
+        let options = wgsl_options();
+        let source = emit_wgsl(scene, None, &options);
+        let sampled_source = emit_sampled_wgsl(scene, &options);
         let (module, _) = validate(&source).map_err(GpuError::InvalidShader)?;
         validate(&sampled_source).map_err(GpuError::InvalidShader)?;
         let (shader, sampled_shader, layout, pipeline_layout) = gpu.scoped(|device| {

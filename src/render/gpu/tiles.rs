@@ -12,8 +12,8 @@ use std::time::Duration;
 use crate::codegen::wgsl::WORKGROUP_SIDE;
 use crate::deriv::gradient;
 use crate::ir::{Roots, Scene};
+use crate::render::prepared::Prepared;
 use crate::render::roots::MAX_PARTS;
-use crate::render::Prepared;
 
 /// The largest tile side, in pixels.
 pub const TILE_SIDE: u32 = 256;

@@ -18,6 +18,7 @@ use serde::Serialize;
 
 pub use crate::check::Problem;
 use crate::check::{Arity, CameraDefect, CheckError, FileKind, Unreadable};
+use crate::ir::LookError;
 pub use crate::source::Sources;
 use crate::span::{FileId, Span};
 use crate::syntax::SyntaxError;
@@ -370,12 +371,12 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
             ),
             Some("write `f(x, y, z, w) = ...;` or `f(p) = ...;`".into()),
         ),
-        E::OutOfRange {
+        E::Rule(LookError::OutOfRange {
             span,
             what,
             value,
             allowed,
-        } => hinted(
+        }) => hinted(
             error(format!("{what} must be {}", allowed), *span),
             Some(format!("this is {}", allowed.show(*value))),
         ),
@@ -417,8 +418,10 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
                     .into(),
             ),
         ),
-        E::NotFinite { span, what } => error(format!("{what} must be finite"), *span),
-        E::DegenerateCamera { span, defect } => {
+        E::Rule(LookError::NotFinite { span, what }) => {
+            error(format!("{what} must be finite"), *span)
+        }
+        E::Rule(LookError::DegenerateCamera { span, defect }) => {
             let (message, hint) = match defect {
                 CameraDefect::FromEqualsTo => (
                     "the camera's `from` and `to` are the same point",

@@ -3,6 +3,7 @@
 
 use glam::DVec4;
 
+use crate::ir::LookError;
 use crate::ir::{BinaryOp, Domain, Material, NodeId, ParamId, Rule, RuleKind, UnaryOp};
 use crate::span::Span;
 use crate::syntax::ast::{Expr, ExprKind, FnDef, Ident, Member};
@@ -141,12 +142,12 @@ impl<'a> Checker<'a> {
         if allowed.contains(x) {
             Some(x)
         } else {
-            self.errors.push(CheckError::OutOfRange {
+            self.errors.push(CheckError::Rule(LookError::OutOfRange {
                 span,
                 what,
                 value: x,
                 allowed,
-            });
+            }));
             None
         }
     }
@@ -217,10 +218,10 @@ impl<'a> Checker<'a> {
     /// Requires finite `lo < hi`.
     fn interval(&mut self, lo: f64, hi: f64, span: Span) -> Option<(f64, f64)> {
         if !(lo.is_finite() && hi.is_finite()) {
-            self.errors.push(CheckError::NotFinite {
+            self.errors.push(CheckError::Rule(LookError::NotFinite {
                 span,
                 what: "a box side",
-            });
+            }));
             return None;
         }
         if lo >= hi {

@@ -108,12 +108,10 @@ pub enum CheckError {
         span: Span,
         found: usize,
     },
-    OutOfRange {
-        span: Span,
-        what: &'static str,
-        value: f64,
-        allowed: Allowed,
-    },
+    /// A number that breaks its rule (a range, finiteness) or a
+    /// degenerate camera: the same error the look reports at other param
+    /// values, so that both are worded by one match.
+    Rule(LookError),
     /// An integer setting given a fractional value.
     NotInteger {
         span: Span,
@@ -131,15 +129,6 @@ pub enum CheckError {
         what: &'static str,
         /// The param that makes it vary, when one does.
         param: Option<String>,
-    },
-    /// A number that is not finite where one is required.
-    NotFinite {
-        span: Span,
-        what: &'static str,
-    },
-    DegenerateCamera {
-        span: Span,
-        defect: CameraDefect,
     },
     /// `cycle` lists the functions (or consts) from the first call back to itself.
     Recursion {
@@ -251,23 +240,7 @@ pub enum Arity {
 
 impl From<LookError> for CheckError {
     fn from(error: LookError) -> CheckError {
-        match error {
-            LookError::OutOfRange {
-                span,
-                what,
-                value,
-                allowed,
-            } => CheckError::OutOfRange {
-                span,
-                what,
-                value,
-                allowed,
-            },
-            LookError::NotFinite { span, what } => CheckError::NotFinite { span, what },
-            LookError::DegenerateCamera { span, defect } => {
-                CheckError::DegenerateCamera { span, defect }
-            }
-        }
+        CheckError::Rule(error)
     }
 }
 
@@ -293,12 +266,9 @@ impl CheckError {
             | CheckError::UnknownWord { span, .. }
             | CheckError::UnknownLightKind { span, .. }
             | CheckError::BadFieldSignature { span, .. }
-            | CheckError::OutOfRange { span, .. }
             | CheckError::NotInteger { span, .. }
             | CheckError::EmptyInterval { span, .. }
             | CheckError::NotConstant { span, .. }
-            | CheckError::NotFinite { span, .. }
-            | CheckError::DegenerateCamera { span, .. }
             | CheckError::Recursion { span, .. }
             | CheckError::ImportCycle { span, .. }
             | CheckError::ImportNotFound { span, .. }
@@ -311,6 +281,7 @@ impl CheckError {
             | CheckError::ExponentTooLarge { span, .. }
             | CheckError::NoLights { span, .. }
             | CheckError::Ignored { span, .. } => *span,
+            CheckError::Rule(error) => error.span(),
         }
     }
 

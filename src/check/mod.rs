@@ -35,6 +35,7 @@ pub use load::{read_source, MAX_FILE_BYTES, MAX_SOURCE_BYTES};
 pub use problem::Problem;
 pub use value::Type;
 
+use crate::ir::LookError;
 use crate::ir::{self, ParamId, Scene};
 use crate::source::Sources;
 use crate::span::Span;
@@ -335,10 +336,10 @@ impl<'a> Checker<'a> {
                 )
                 .unwrap_or(lo),
             (Some(x), None) if !x.is_finite() => {
-                self.errors.push(CheckError::NotFinite {
+                self.errors.push(CheckError::Rule(LookError::NotFinite {
                     span: default.span,
                     what: "a param's default",
-                });
+                }));
                 0.0
             }
             (Some(x), None) => x,

@@ -47,7 +47,7 @@ impl Problem {
         match self {
             Problem::Syntax(e) => e.span(),
             Problem::Check(e) => e.span(),
-            Problem::Look { error, .. } => CheckError::from(*error).span(),
+            Problem::Look { error, .. } => error.span(),
         }
     }
 }

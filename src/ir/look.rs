@@ -299,6 +299,17 @@ pub enum LookError {
     },
 }
 
+impl LookError {
+    /// Where the offending number was written.
+    pub fn span(&self) -> Span {
+        match *self {
+            LookError::OutOfRange { span, .. }
+            | LookError::NotFinite { span, .. }
+            | LookError::DegenerateCamera { span, .. } => span,
+        }
+    }
+}
+
 impl std::fmt::Display for LookError {
     /// The one-line form; diagnostics render it with its source line.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -8,6 +8,7 @@
 use glam::DVec4;
 
 use crate::ir::settings::{self, Setting};
+use crate::ir::LookError;
 use crate::ir::{CameraNodes, ProjectionNodes, Vec4Nodes};
 use crate::span::Span;
 use crate::syntax::ast::Member;
@@ -101,10 +102,11 @@ impl<'a> Checker<'a> {
         let defaults: Vec<f64> = self.params.iter().map(|p| p.default).collect();
         let values = self.look.ctx.eval_all(&defaults);
         if let Some(defect) = camera.at(&values).defect() {
-            self.errors.push(CheckError::DegenerateCamera {
-                span: camera.span_of(defect),
-                defect,
-            });
+            self.errors
+                .push(CheckError::Rule(LookError::DegenerateCamera {
+                    span: camera.span_of(defect),
+                    defect,
+                }));
             return None;
         }
         Some(camera)
@@ -116,6 +118,7 @@ mod tests {
     use glam::DVec4;
 
     use crate::check::{check_source, CheckError, Problem};
+    use crate::ir::LookError;
     use crate::ir::Projection;
 
     fn check(camera: &str) -> (Option<crate::ir::Scene>, Vec<CheckError>) {
@@ -162,7 +165,7 @@ mod tests {
                 errors[..],
                 [
                     CheckError::MissingKey { key: "from", .. },
-                    CheckError::OutOfRange { what: "fov", .. }
+                    CheckError::Rule(LookError::OutOfRange { what: "fov", .. })
                 ]
             ),
             "{errors:?}"

@@ -5,6 +5,7 @@
 
 use glam::DVec3;
 
+use crate::ir::LookError;
 use crate::ir::{LightNodes, Rule, RuleKind, Vec4Nodes};
 use crate::syntax::ast::{Ident, Member};
 
@@ -72,12 +73,12 @@ impl<'a> Checker<'a> {
         let allowed = Allowed::Above(0.0);
         match ctx.const_value(length_squared) {
             Some(0.0) => {
-                self.errors.push(CheckError::OutOfRange {
+                self.errors.push(CheckError::Rule(LookError::OutOfRange {
                     span: v.span,
                     what,
                     value: 0.0,
                     allowed,
-                });
+                }));
                 false
             }
             Some(_) => true,
@@ -97,6 +98,7 @@ impl<'a> Checker<'a> {
 #[cfg(test)]
 mod tests {
     use crate::check::{check_source, CheckError, Problem};
+    use crate::ir::LookError;
 
     fn errors(light: &str) -> Vec<CheckError> {
         let text = format!(
@@ -117,10 +119,10 @@ mod tests {
     fn a_zero_direction_and_an_unknown_kind_are_errors() {
         assert!(matches!(
             errors("light directional { direction = (0, 0, 0, 0); }")[..],
-            [CheckError::OutOfRange {
+            [CheckError::Rule(LookError::OutOfRange {
                 what: "a light's direction",
                 ..
-            }]
+            })]
         ));
         assert!(matches!(
             &errors("light pointt { position = (0, 0, 0, 1); }")[..],

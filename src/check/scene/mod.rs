@@ -14,6 +14,7 @@ mod light;
 mod render;
 mod surface;
 
+use crate::ir::LookError;
 use crate::ir::{
     CameraNodes, Color, Looks, MaterialNodes, NodeId, Rule, RuleKind, Scene, Surface, Vec4Nodes,
 };
@@ -246,10 +247,10 @@ impl<'a> Checker<'a> {
             .iter()
             .any(|&id| ctx.const_value(id).is_some_and(|x| !x.is_finite()))
         {
-            self.errors.push(CheckError::NotFinite {
+            self.errors.push(CheckError::Rule(LookError::NotFinite {
                 span: expr.span,
                 what,
-            });
+            }));
             return None;
         }
         for &node in &nodes {

@@ -174,6 +174,7 @@ fn integer_slot<'r>(r: &'r mut RenderSettings, name: &str) -> Option<&'r mut u32
 mod tests {
     use crate::check::{check_source, CheckError, Problem};
     use crate::ir::settings::{Default as Given, RENDER};
+    use crate::ir::LookError;
     use crate::ir::{RenderSettings, Scene};
 
     const SCENE: &str = "surface s { f(p) = length(p) - 1; domain = box(-2, 2); }\n\
@@ -239,7 +240,9 @@ mod tests {
         let limits: Vec<_> = errors
             .iter()
             .map(|e| match e {
-                CheckError::OutOfRange { what, allowed, .. } => (*what, allowed.to_string()),
+                CheckError::Rule(LookError::OutOfRange { what, allowed, .. }) => {
+                    (*what, allowed.to_string())
+                }
                 other => panic!("{other:?}"),
             })
             .collect();

@@ -31,7 +31,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::diagnostics::{colors, render_colored, Problem, Sources};
-use crate::ir::settings::{self, Setting};
+use crate::ir::settings::{self, Input, Setting};
 use crate::ir::{LookError, Roots, Scene, ViewMode};
 use crate::render::engine::{EngineError, Progress, Unit};
 use crate::render::gpu::GpuError;
@@ -97,6 +97,8 @@ pub struct RenderArgs {
     pub depth_cue: Option<String>,
     #[arg(long, value_name = "A", help = settings::OPACITY.flag_help())]
     pub opacity: Option<f64>,
+    #[arg(long, value_name = "STOPS", allow_hyphen_values = true, help = settings::EXPOSURE.flag_help())]
+    pub exposure: Option<f64>,
     /// Also write the retina's first-hit ray depths t as an NRRD volume
     /// (+inf where nothing is hit), for ParaView or 3D Slicer; in either
     /// view.
@@ -139,6 +141,7 @@ impl RenderArgs {
             ("--orbit", self.orbit.is_some()),
             ("--opacity", self.opacity.is_some()),
             ("--depth-cue", self.depth_cue.is_some()),
+            ("--exposure", self.exposure.is_some()),
             ("--volume", self.volume.is_some()),
             ("--volume-rgba", self.volume_rgba.is_some()),
             ("--backend", self.backend.is_some()),
@@ -420,6 +423,13 @@ pub(super) fn overrides(args: &RenderArgs) -> Result<Overrides, String> {
                 return Err(format!("--opacity {a}: must be between 0 and 1"))
             }
             opacity => opacity,
+        },
+        exposure: match args.exposure {
+            Some(stops) => match settings::EXPOSURE.parse(&Input::Number(stops)) {
+                Ok(_) => Some(stops),
+                Err(error) => return Err(format!("--exposure {stops}: {error}")),
+            },
+            None => None,
         },
     })
 }

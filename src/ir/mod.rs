@@ -258,6 +258,8 @@ pub struct RenderSettings {
     /// `None` when the scene says `off`.
     pub silhouette: Option<Color>,
     pub boundary: Option<Color>,
+    /// Stops: the picture's linear colours are scaled by 2^exposure.
+    pub exposure: f64,
 }
 
 impl Default for Material {

@@ -490,6 +490,15 @@ pub const BOUNDARY: Setting = Setting {
     flag: None,
     doc: "highlight colour where the domain clips M, or `off`",
 };
+pub const EXPOSURE: Setting = Setting {
+    name: "exposure",
+    block: Block::Render,
+    kind: Kind::Number(Allowed::Closed(-16.0, 16.0)),
+    default: Default::Number(0.0),
+    driven: false,
+    flag: Some("exposure"),
+    doc: "the picture's exposure in stops: each linear colour is scaled by 2^exposure before it is written (1 doubles the light, -1 halves it)",
+};
 pub const VIEW: Setting = Setting {
     name: "view",
     block: Block::Render,
@@ -543,7 +552,7 @@ pub const CAMERA: &[Setting] = &[FROM, TO, UP, OVER, FOV, PROJECTION, CAMERA_HEI
 /// them.
 pub const RENDER: &[Setting] = &[
     WIDTH, HEIGHT, TREE_DEPTH, SAMPLES, BISECTION, ROOTS, SILHOUETTE, BOUNDARY, AMBIENT,
-    BACKGROUND, VIEW, RETINA, DEPTH_CUE, ORBIT, OPACITY,
+    BACKGROUND, EXPOSURE, VIEW, RETINA, DEPTH_CUE, ORBIT, OPACITY,
 ];
 
 /// The settings of `block`.
@@ -663,7 +672,7 @@ mod tests {
         assert_eq!(
             overridable("bisection").unwrap_err().to_string(),
             "unknown setting `bisection`; one of `width`, `height`, `tree_depth`, `samples`, \
-             `roots`, `view`, `retina`, `depth_cue`, `orbit`, `opacity`"
+             `roots`, `exposure`, `view`, `retina`, `depth_cue`, `orbit`, `opacity`"
         );
     }
 }

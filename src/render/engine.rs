@@ -49,7 +49,7 @@ use super::error::GpuError;
 use super::gpu::{Gpu, GpuRenderer};
 use super::overrides::Overrides;
 use super::renderer::Renderer;
-use super::rules::{Picture, RenderStats};
+use super::rules::{expose, Picture, RenderStats};
 use super::volume::{self, Retina, Showing};
 use crate::ir::settings::SettingError;
 use crate::ir::{Camera, Look, LookError, Looks, RenderSettings, Scene, ViewMode, VolumeLook};
@@ -141,7 +141,8 @@ pub struct Engine {
 /// installs new trees) and for the tree depth (a certified search may
 /// find a false hit in a cell that a deeper tree proves empty); the look
 /// but the orbit and opacity, which stands for the other params; and the
-/// settings but the picture's size, the view shown and the depth cue. So a
+/// settings but the picture's size, the view shown, the depth cue and the
+/// exposure (all the composite's). So a
 /// param that only turns the orbit casts nothing.
 #[derive(Clone, Debug, PartialEq)]
 struct RetinaKey {
@@ -167,6 +168,7 @@ impl RetinaKey {
                 tree_depth: 0,
                 view: ViewMode::Volume,
                 depth_cue: false,
+                exposure: 0.0,
                 ..prepared.settings
             },
         }
@@ -231,8 +233,9 @@ impl Engine {
         height: u32,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<Picture, EngineError> {
-        match self.renderer.prepared().settings.view {
-            ViewMode::Slice => self.cast(View::new(camera, width, height), progress),
+        let settings = self.renderer.prepared().settings;
+        let mut picture = match settings.view {
+            ViewMode::Slice => self.cast(View::new(camera, width, height), progress)?,
             ViewMode::Volume => {
                 let start = Instant::now();
                 let prepared = self.renderer.prepared();
@@ -244,9 +247,11 @@ impl Engine {
                 let retina = self.retina(camera, progress)?;
                 let picture = volume::composite(retina, &showing, width, height);
                 self.render_time = start.elapsed();
-                Ok(picture)
+                picture
             }
-        }
+        };
+        expose(&mut picture, settings.exposure);
+        Ok(picture)
     }
 
     /// The retina that `camera` sees at the settings' side, cast unless

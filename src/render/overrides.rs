@@ -29,6 +29,7 @@ pub struct Overrides {
     pub depth_cue: Option<bool>,
     pub orbit: Option<(f64, f64)>,
     pub opacity: Option<f64>,
+    pub exposure: Option<f64>,
 }
 
 impl Overrides {
@@ -43,6 +44,7 @@ impl Overrides {
             view: self.view.unwrap_or(scene.view),
             retina: self.retina.unwrap_or(scene.retina),
             depth_cue: self.depth_cue.unwrap_or(scene.depth_cue),
+            exposure: self.exposure.unwrap_or(scene.exposure),
             ..*scene
         }
     }
@@ -63,6 +65,7 @@ impl Overrides {
             ("depth_cue", Parsed::Word(word)) => self.depth_cue = Some(word == "on"),
             ("orbit", Parsed::Orbit(yaw, pitch)) => self.orbit = Some((yaw, pitch)),
             ("opacity", Parsed::Number(x)) => self.opacity = Some(x),
+            ("exposure", Parsed::Number(x)) => self.exposure = Some(x),
             (name, parsed) => unreachable!("the setting `{name}` parsed as {parsed:?}"),
         }
         Ok(())
@@ -86,8 +89,14 @@ impl Overrides {
         if let Some((yaw, pitch)) = self.orbit {
             settings::ORBIT.parse(&Input::Pair(yaw, pitch))?;
         }
-        if let Some(opacity) = self.opacity {
-            settings::OPACITY.parse(&Input::Number(opacity))?;
+        let numbers = [
+            (&settings::OPACITY, self.opacity),
+            (&settings::EXPOSURE, self.exposure),
+        ];
+        for (setting, value) in numbers {
+            if let Some(x) = value {
+                setting.parse(&Input::Number(x))?;
+            }
         }
         Ok(())
     }

@@ -277,6 +277,19 @@ pub fn distance_to_boundary(domain: &Domain, p: DVec4) -> f64 {
     (p - domain.lo).min(domain.hi - p).min_element().max(0.0)
 }
 
+/// Scales the picture's linear colours by 2^`stops` (`render { exposure }`),
+/// after shading and compositing, on either backend's picture: the PNG
+/// then clamps and encodes them. An exposure of 0 changes no bit.
+pub fn expose(picture: &mut Picture, stops: f64) {
+    if stops == 0.0 {
+        return;
+    }
+    let scale = 2f64.powf(stops) as f32;
+    for color in &mut picture.color {
+        *color *= scale;
+    }
+}
+
 /// These rules as the WGSL back end takes them.
 pub fn wgsl_options() -> wgsl::Options {
     wgsl::Options {

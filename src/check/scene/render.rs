@@ -27,6 +27,7 @@ impl Default for RenderSettings {
             depth_cue: settings::DEPTH_CUE.default_word() == "on",
             silhouette: settings::SILHOUETTE.default_color(),
             boundary: settings::BOUNDARY.default_color(),
+            exposure: settings::EXPOSURE.default_number(),
         }
     }
 }
@@ -109,6 +110,11 @@ impl<'a> Checker<'a> {
                 if let Some(opacity) = self.look_number(value, name, setting.allowed()) {
                     block.volume.opacity = opacity;
                 }
+            }
+            "exposure" => {
+                r.exposure = self
+                    .number(value, name, setting.allowed())
+                    .unwrap_or(r.exposure)
             }
             "silhouette" => r.silhouette = self.highlight(value, name, r.silhouette),
             "boundary" => r.boundary = self.highlight(value, name, r.boundary),

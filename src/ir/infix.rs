@@ -18,6 +18,16 @@
 //! then written once, so the text is linear in the number of nodes.
 //!
 //! Nothing recurses: printing walks an explicit stack.
+//!
+//! Why this is not [`crate::codegen`]'s expression emitter: it prints the
+//! scene language itself, for `imp4c --emit ir` and `--emit gradient`,
+//! from the IR's own layer, below codegen; its `^` is right-associative
+//! and binds tighter than unary minus, which the emitter's `Prec`
+//! ladder has no place for; and it repeats a shared node inline up to
+//! [`INLINE_LIMIT`] before naming it, where the emitter names every
+//! shared node, so the two texts differ for the same DAG (the snapshots
+//! of both forms hold them). Serving both from one printer means moving
+//! the emitter down into `ir` with a third language, the scene's own.
 
 use std::fmt::Write;
 

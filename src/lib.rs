@@ -13,8 +13,9 @@
 //! - [`tree16`]: the 16-tree of cells where F may vanish (docs/method.md
 //!   section 3).
 //! - [`render`]: the camera, ray casting and Phong shading in R^4, on the CPU
-//!   ([`render::cpu`], the reference) or the GPU ([`render::gpu`], wgpu); PNG
-//!   and PFM output.
+//!   ([`render::cpu`], the reference) or the GPU ([`render::gpu`], wgpu); PNG,
+//!   PFM, OpenEXR and NRRD output, every file through one writer
+//!   ([`render::output`]).
 //! - [`source`]: the file store the spans point into, below the checker and the diagnostics.
 //! - [`diagnostics`]: every phase's errors, worded and rendered in one place.
 //! - [`stdlib`]: the `.imp4` libraries embedded in the binary.
@@ -32,8 +33,8 @@
 //! # Features
 //!
 //! - `render` (default): [`render`] and [`codegen::wgsl`], the CPU and GPU
-//!   renderers, the generated WGSL and its validation, PNG and PFM output.
-//!   It pulls in wgpu, naga and png.
+//!   renderers, the generated WGSL and its validation, PNG, PFM, OpenEXR and
+//!   NRRD output. It pulls in wgpu, naga, png and exr.
 //! - `cli` (default, with `render`): [`cli`] and [`view`], the `imp4` and
 //!   `imp4c` commands, animations and the viewer. It pulls in clap,
 //!   indicatif, gif, egui, winit and notify.

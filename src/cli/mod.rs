@@ -93,9 +93,10 @@ fn load_scene(path: &Path) -> Result<(Scene, Sources), u8> {
 
 /// Mesa's Vulkan drivers probe for Wayland when wgpu looks for an adapter,
 /// and on a machine without a desktop session print "XDG_RUNTIME_DIR is
-/// invalid or not set" on stderr. imp4 never opens a window, so when the
-/// variable is unset it is pointed at the temporary folder. Call it first
-/// in `main`, while the process has one thread.
+/// invalid or not set" on stderr. `imp4c` never opens a window (only
+/// `imp4 view` does, and `imp4` does not call this), so when the variable
+/// is unset it is pointed at the temporary folder. Call it first in
+/// `main`, while the process has one thread.
 pub fn quiet_headless_gpu_probe() {
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());

@@ -1,11 +1,14 @@
 //! `imp4c SCENE [-o OUT.png] [--depth DEPTH.pfm] ...`: the render flags,
 //! checked before any work, and the render itself.
 //!
-//! In: a checked scene and the flags. Out: the PNG (and PFM) written
-//! atomically, an exit code. Every bad flag — an unknown param (listing the
-//! known ones), a value out of its range, a size of 0 or over
-//! [`MAX_SIZE`], an unwritable output — is exit code 2 before the tree or
-//! any ray is computed.
+//! In: a checked scene and the flags. Out: the picture (and depth map,
+//! volumes), in the formats their extensions name
+//! ([`crate::render::formats`]), committed together by the one writer
+//! ([`Outputs`]): a run that fails replaces none of its files. An exit
+//! code. Every bad flag — an unknown param (listing the known ones), a
+//! value out of its range, a size of 0 or over [`MAX_SIZE`], an unknown
+//! extension, an unwritable output — is exit code 2 before the tree or any
+//! ray is computed.
 //!
 //! The render goes through an [`Engine`], which holds the backend rules
 //! ([`crate::render::engine::fall_back`]): with `auto`, a GPU that fails
@@ -20,10 +23,10 @@
 //!
 //! Memory: the picture, [`Picture::BYTES_PER_PIXEL`] bytes a pixel, and a
 //! working set that does not grow with the image (a tile, a row); the PNG
-//! and PFM are encoded row by row into their temporary files.
+//! and PFM are encoded row by row into their temporary files, an EXR a
+//! block of rows at a time.
 
-use std::fs::File;
-use std::io::{BufWriter, IsTerminal};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -34,9 +37,10 @@ use crate::check::{MAX_IMAGE_SIDE, MAX_RETINA, MAX_SAMPLES, MAX_TREE_DEPTH};
 use crate::diagnostics::{colors, render_colored, Problem, Sources};
 use crate::ir::{LookError, Roots, Scene, ViewMode};
 use crate::render::engine::{EngineError, Progress, Unit};
+use crate::render::formats::{check_volume, DepthFormat, ImageFormat};
 use crate::render::gpu::GpuError;
-use crate::render::image::{check_writable, write_atomic, write_pfm, write_png};
 use crate::render::nrrd::{write_colors, write_depths};
+use crate::render::output::{check_writable, is_stdout, OutputError, Outputs};
 use crate::render::{Backend, BuildProgress, Engine, Overrides, TreeScope};
 
 use super::animate::{self, AnimateArgs};
@@ -48,13 +52,15 @@ pub const MAX_SIZE: u32 = MAX_IMAGE_SIDE;
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// The PNG to write [default: the scene's name with .png, in the current
-    /// folder]; with --animate, a pattern (out/frame-%04d.png), a .gif, an
-    /// .mp4 or a .webm.
+    /// The picture to write, a .png (8-bit sRGB) or an .exr (linear RGB and
+    /// the depth as Z), or - for a PNG on standard output [default: the
+    /// scene's name with .png, in the current folder]; with --animate, a
+    /// pattern (out/frame-%04d.png), a .gif, an .mp4 or a .webm.
     #[arg(short, long, value_name = "OUT.png")]
     pub output: Option<PathBuf>,
-    /// Also write the depth along each ray as a PFM (+inf where nothing is
-    /// hit); with --animate, a pattern (out/depth-%04d.pfm).
+    /// Also write the depth along each ray as a .pfm or an .exr (a Z
+    /// channel), +inf where nothing is hit; with --animate, a pattern
+    /// (out/depth-%04d.pfm).
     #[arg(long, value_name = "DEPTH.pfm")]
     pub depth: Option<PathBuf>,
     /// Image width in pixels, instead of the scene's.
@@ -203,6 +209,13 @@ impl From<String> for Failure {
     }
 }
 
+/// A file that could not be written is exit code 2, as any I/O error.
+impl From<OutputError> for Failure {
+    fn from(error: OutputError) -> Failure {
+        Failure::from(error.to_string())
+    }
+}
+
 /// The report and exit code of what stopped the engine: a shader naga
 /// rejects is an internal error (exit code 3), anything else exit code 2.
 pub(super) fn failure(error: EngineError) -> Failure {
@@ -260,11 +273,7 @@ fn run(
         .output
         .clone()
         .unwrap_or_else(|| default_output(scene_path));
-    let volumes = [&args.volume, &args.volume_rgba];
-    let outputs = std::iter::once(&output).chain(&args.depth);
-    for path in outputs.chain(volumes.into_iter().flatten()) {
-        check_writable(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    }
+    let formats = check_outputs(args, &output)?;
 
     let start = Instant::now();
     let bar = progress_bar("building the 16-trees");
@@ -320,13 +329,16 @@ fn run(
     let report = args
         .verbose
         .then(|| render_report(&engine, volume, width, height));
+    // Each output is written whole into its temporary file here, and
+    // committed with the others at the end.
+    let mut outputs = Outputs::new();
     if retina_wanted {
         let retina = engine.retina(&camera, &show(true)).map_err(failure)?;
         if let Some(path) = &args.volume {
-            save(path, |out| write_depths(out, retina))?;
+            outputs.write(path, |out| write_depths(out, retina))?;
         }
         if let Some(path) = &args.volume_rgba {
-            save(path, |out| write_colors(out, retina))?;
+            outputs.write(path, |out| write_colors(out, retina))?;
         }
     }
     bar.finish_and_clear();
@@ -335,10 +347,12 @@ fn run(
         eprintln!("{report}");
     }
 
-    save(&output, |out| write_png(out, &picture))?;
-    if let Some(depth) = &args.depth {
-        save(depth, |out| write_pfm(out, &picture))?;
+    let (image, depth) = formats;
+    outputs.write(&output, |out| image.write(out, &picture))?;
+    if let (Some(path), Some(depth)) = (&args.depth, depth) {
+        outputs.write(path, |out| depth.write(out, &picture))?;
     }
+    outputs.commit()?;
     if args.verbose {
         eprintln!("{:.3?} in all", start.elapsed());
     }
@@ -381,12 +395,39 @@ fn render_report(engine: &Engine, volume: bool, width: u32, height: u32) -> Opti
     }
 }
 
-/// Writes `path` atomically ([`write_atomic`]), saying which file failed.
-pub(super) fn save(
-    path: &Path,
-    write: impl FnOnce(&mut BufWriter<&File>) -> std::io::Result<()>,
-) -> Result<(), String> {
-    write_atomic(path, write).map_err(|e| format!("cannot write {}: {e}", path.display()))
+/// Checks a still's outputs before any work: each extension names a format
+/// the flag writes, at most one is `-`, and each could be written. Returns
+/// the picture's and the depth map's formats.
+fn check_outputs(
+    args: &RenderArgs,
+    output: &Path,
+) -> Result<(ImageFormat, Option<DepthFormat>), String> {
+    let image = ImageFormat::of("-o", output)?;
+    let depth = args
+        .depth
+        .as_deref()
+        .map(|path| DepthFormat::of("--depth", path))
+        .transpose()?;
+    let volumes = [
+        ("--volume", &args.volume),
+        ("--volume-rgba", &args.volume_rgba),
+    ];
+    for (flag, path) in volumes {
+        if let Some(path) = path {
+            check_volume(flag, path)?;
+        }
+    }
+    let paths = std::iter::once(output).chain(args.depth.as_deref());
+    let paths: Vec<&Path> = paths
+        .chain(volumes.into_iter().filter_map(|(_, path)| path.as_deref()))
+        .collect();
+    if paths.iter().filter(|path| is_stdout(path)).count() > 1 {
+        return Err("only one output can go to standard output (-)".to_string());
+    }
+    for path in paths {
+        check_writable(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok((image, depth))
 }
 
 /// The engine's notes and warnings (GPU fallbacks), on stderr.

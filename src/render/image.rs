@@ -1,24 +1,22 @@
-//! Writing pictures: 8-bit sRGB PNG colour images and single-channel PFM
-//! depth maps, each written atomically.
+//! Encoding pictures: 8-bit sRGB PNG colour images and single-channel PFM
+//! depth maps (the files are written by [`super::output`], whose
+//! [`write_atomic`] is re-exported here for its callers).
 //!
 //! In: a [`Picture`] (linear colours, depths, row 0 at the top).
-//! Out: files. Invariants:
+//! Out: the bytes, into any writer. Invariants:
 //! - PNG: each linear channel clamped to [0, 1], then encoded with the
 //!   standard sRGB transfer function, rounded to 8 bits.
 //! - PFM: `Pf`, little-endian (scale -1.0), rows bottom to top, the depth
 //!   along the unit ray direction, `+inf` for a miss.
-//! - A file is written to a temporary file in the destination's folder and
-//!   renamed over it: a failed or interrupted write leaves any earlier
-//!   file untouched, and no half-written output.
 //! - Both formats are encoded a row at a time as they are written: beside
 //!   the picture, writing holds one row and the encoder's buffers, never
 //!   a copy of the whole image (8-bit, compressed or PFM).
 
-use std::fs::File;
-use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::io::{self, Write};
 
 use super::Picture;
+
+pub use super::output::{check_writable, write_atomic};
 
 /// The PNG encoder's buffer before it compresses: a few rows, not the image.
 const PNG_CHUNK: usize = 1 << 16;
@@ -122,53 +120,6 @@ pub fn pfm_bytes(picture: &Picture) -> Vec<u8> {
     bytes
 }
 
-/// Writes `path` through a temporary file in the same folder: `write`
-/// fills the file (buffered), which is then synced and renamed over
-/// `path`. On any error the temporary file is removed and `path` is left
-/// as it was.
-pub fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&mut BufWriter<&File>) -> io::Result<()>,
-) -> io::Result<()> {
-    let file = temporary_beside(path, "")?;
-    {
-        let mut out = BufWriter::with_capacity(1 << 16, file.as_file());
-        write(&mut out)?;
-        out.flush()?;
-    }
-    file.as_file().sync_all()?;
-    file.persist(path).map_err(|error| error.error)?;
-    Ok(())
-}
-
-/// An empty temporary file in `path`'s folder, whose name ends in
-/// `suffix` (a tool that writes it may pick its format by the name), to be
-/// persisted as `path` once complete.
-pub fn temporary_beside(path: &Path, suffix: &str) -> io::Result<tempfile::NamedTempFile> {
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".imp4-").suffix(suffix);
-    // A temporary file is private (0600); the output it becomes is not.
-    #[cfg(unix)]
-    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
-    builder.tempfile_in(folder_of(path))
-}
-
-/// Checks, before any work, that `path` could be written: its folder
-/// exists and accepts a new file, and `path` is not a folder.
-pub fn check_writable(path: &Path) -> io::Result<()> {
-    if path.is_dir() {
-        return Err(io::Error::other("it is a folder"));
-    }
-    tempfile::NamedTempFile::new_in(folder_of(path)).map(drop)
-}
-
-fn folder_of(path: &Path) -> PathBuf {
-    match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
-        _ => PathBuf::from("."),
-    }
-}
-
 /// Reads a PFM written by [`pfm_bytes`] back, rows top to bottom; for tests.
 pub fn read_pfm(bytes: &[u8]) -> Option<(u32, u32, Vec<f32>)> {
     let mut lines = bytes.splitn(4, |&b| b == b'\n');
@@ -242,21 +193,5 @@ mod tests {
         let mut decoded = vec![0; reader.output_buffer_size().unwrap()];
         reader.next_frame(&mut decoded).unwrap();
         assert_eq!(decoded, srgb8(&picture));
-    }
-
-    #[test]
-    fn a_failed_write_leaves_the_old_file_and_no_other() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("out.png");
-        std::fs::write(&path, b"old").unwrap();
-        let failed = write_atomic(&path, |out| {
-            out.write_all(b"half a picture")?;
-            Err(io::Error::other("the encoder failed"))
-        });
-        assert!(failed.is_err());
-        assert_eq!(std::fs::read(&path).unwrap(), b"old");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
-        write_atomic(&path, |out| out.write_all(b"new")).unwrap();
-        assert_eq!(std::fs::read(&path).unwrap(), b"new");
     }
 }

@@ -81,9 +81,12 @@ pub mod camera;
 pub mod cpu;
 pub mod engine;
 mod field;
+pub mod formats;
 pub mod gpu;
 pub mod image;
 pub mod nrrd;
+pub mod openexr;
+pub mod output;
 pub mod roots;
 pub mod volume;
 

@@ -47,7 +47,8 @@ use glam::DVec4;
 
 use crate::check::{MAX_IMAGE_SIDE, MAX_RETINA, MAX_SAMPLES, MAX_TREE_DEPTH};
 use crate::ir::{Camera, Param, Projection, Scene};
-use crate::render::image::{write_atomic, write_png};
+use crate::render::image::write_png;
+use crate::render::output::Outputs;
 use crate::render::Picture;
 use crate::span::Span;
 use crate::syntax::ast::{Item, Member};
@@ -166,19 +167,18 @@ pub fn save_view(
     let text = saved_scene_text(source, scene, view)
         .map_err(|error| io::Error::new(io::ErrorKind::InvalidInput, error))?;
     let (png, imp4) = claim(scene_path)?;
-    let written = write_atomic(&png, |out| write_png(out, picture))
-        .map_err(|error| (error, false))
-        .and_then(|()| {
-            write_atomic(&imp4, |out| out.write_all(text.as_bytes())).map_err(|e| (e, true))
-        });
-    if let Err((error, png_written)) = written {
+    let mut outputs = Outputs::new();
+    let written = outputs
+        .write(&png, |out| write_png(out, picture))
+        .and_then(|()| outputs.write(&imp4, |out| out.write_all(text.as_bytes())))
+        .and_then(|()| outputs.commit());
+    if let Err(error) = written {
         // The write's error is the one to report; a failed clean-up leaves
-        // at worst a file that the next save skips.
-        if png_written {
-            let _ = fs::remove_file(&png);
-        }
+        // at worst a file that the next save skips. No PNG had this
+        // number before the claim, so one there is this save's.
+        let _ = fs::remove_file(&png);
         let _ = fs::remove_file(&imp4);
-        return Err(error);
+        return Err(io::Error::new(error.error.kind(), error.to_string()));
     }
     Ok((png, imp4))
 }

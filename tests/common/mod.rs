@@ -2,6 +2,8 @@
 
 #![allow(dead_code)] // each test crate uses its own part of this module
 
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod rng;
 #[cfg(feature = "cli")]
 pub mod viewer;

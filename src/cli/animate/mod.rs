@@ -27,16 +27,17 @@ use std::time::Instant;
 
 use clap::Args;
 
-use output::MAX_GIF_FPS;
+use output::{FrameError, MAX_GIF_FPS};
 use pattern::{Output, Pattern};
 
 use super::params::{param_values, parse_number};
 use super::render::{
-    failure, look_failure, overrides, print_notes, progress_bar, save, Failure, RenderArgs,
+    failure, look_failure, overrides, print_notes, progress_bar, Failure, RenderArgs,
 };
 use crate::diagnostics::Sources;
 use crate::ir::Scene;
-use crate::render::image::{check_writable, write_pfm};
+use crate::render::formats::DepthFormat;
+use crate::render::output::{check_writable, Outputs};
 use crate::render::Engine;
 
 /// The most frames an animation may have: over 4.5 hours at 60 fps, and
@@ -105,7 +106,7 @@ struct Plan {
     first: u64,
     last: u64,
     output: Output,
-    depth: Option<Pattern>,
+    depth: Option<(Pattern, DepthFormat)>,
     fps: f64,
     skip_existing: bool,
 }
@@ -149,7 +150,7 @@ impl Plan {
             None => None,
         };
         let one_file = match &output {
-            Output::Sequence(_) => None,
+            Output::Sequence(..) => None,
             Output::Gif(_) => Some("a GIF"),
             Output::Video { .. } => Some("a video"),
         };
@@ -167,7 +168,7 @@ impl Plan {
             }
         }
         let max_fps = match output {
-            Output::Sequence(_) if args.fps.is_some() => {
+            Output::Sequence(..) if args.fps.is_some() => {
                 return Err(
                     "--fps: an image sequence has no frame rate; give it to ffmpeg when \
                      assembling the frames"
@@ -215,10 +216,10 @@ impl Plan {
     /// The files frame `k` writes, when they are one a frame.
     fn frame_files(&self, k: u64) -> Vec<std::path::PathBuf> {
         let mut files = Vec::new();
-        if let Output::Sequence(pattern) = &self.output {
+        if let Output::Sequence(pattern, _) = &self.output {
             files.push(pattern.path(k));
         }
-        files.extend(self.depth.iter().map(|depth| depth.path(k)));
+        files.extend(self.depth.iter().map(|(depth, _)| depth.path(k)));
         files
     }
 }
@@ -358,13 +359,26 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
             .render(&camera, width, height, &|_| {})
             .map_err(failure)?;
         print_notes(&mut engine);
+        // A frame's files are committed together: --skip-existing finds
+        // both or neither.
+        let mut files = Outputs::new();
         writer
-            .frame(k, &picture)
-            .map_err(|e| format!("cannot write frame {k} of {}: {e}", output_name(&plan)))?;
-        if let Some(depth) = &plan.depth {
+            .frame(k, &picture, &mut files)
+            .map_err(|error| match error {
+                FrameError::File(error) => format!("frame {k}: {error}"),
+                FrameError::Stream(error) => {
+                    format!("cannot write frame {k} of {}: {error}", output_name(&plan))
+                }
+            })?;
+        if let Some((depth, format)) = &plan.depth {
             let path = depth.path(k);
-            save(&path, |out| write_pfm(out, &picture))?;
+            files
+                .write(&path, |out| format.write(out, &picture))
+                .map_err(|error| format!("frame {k}: {error}"))?;
         }
+        files
+            .commit()
+            .map_err(|error| format!("frame {k}: {error}"))?;
         bar.inc(1);
         if args.verbose {
             bar.suspend(|| {
@@ -393,7 +407,7 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
 fn prepare_outputs(plan: &Plan) -> Result<(), Failure> {
     let mut files = plan.frame_files(plan.first);
     match &plan.output {
-        Output::Sequence(_) => {}
+        Output::Sequence(..) => {}
         Output::Gif(path) => files.push(path.clone()),
         Output::Video { path, .. } => {
             if !output::ffmpeg_available() {
@@ -417,10 +431,11 @@ fn prepare_outputs(plan: &Plan) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The output's name, as messages say it.
+/// The output's name, as messages say it (an image sequence's frame
+/// errors name the frame's file instead).
 fn output_name(plan: &Plan) -> String {
     match &plan.output {
-        Output::Sequence(pattern) => format!("{}", pattern.path(0).display()),
+        Output::Sequence(pattern, _) => format!("{}", pattern.path(plan.first).display()),
         Output::Gif(path) | Output::Video { path, .. } => format!("{}", path.display()),
     }
 }

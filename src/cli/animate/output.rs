@@ -2,20 +2,21 @@
 //! that ffmpeg encodes from frames piped to it.
 //!
 //! In: an [`Output`], the frame size and rate, then the frames in order.
-//! Out: the files, each written atomically: a PNG through
-//! [`write_atomic`], a GIF or video into a temporary file beside it that
-//! takes its name only once the last frame is in. An interrupted run
-//! leaves no half-written file under an output's name.
+//! Out: the files, each through the one writer ([`crate::render::output`]):
+//! a frame's files (its picture and depth map) are committed together,
+//! a GIF or video is written into its temporary file, which takes its name
+//! only once the last frame is in. An interrupted run leaves no
+//! half-written file under an output's name.
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, ChildStdin, Command, Stdio};
 
-use tempfile::TempPath;
-
 use super::pattern::{Codec, Output, Pattern};
-use crate::render::image::{srgb8, temporary_beside, write_atomic, write_png};
+use crate::render::formats::ImageFormat;
+use crate::render::image::srgb8;
+use crate::render::output::{OutputError, Outputs, Staged};
 use crate::render::Picture;
 
 /// The largest frame rate a GIF can keep: its delays are whole hundredths
@@ -47,19 +48,17 @@ pub fn ffmpeg_available() -> bool {
 
 /// An output being written.
 pub enum Writer {
-    Sequence(Pattern),
+    Sequence(Pattern, ImageFormat),
     Gif {
         encoder: gif::Encoder<BufWriter<File>>,
-        temporary: TempPath,
-        path: PathBuf,
+        file: Staged,
         fps: f64,
         written: u64,
     },
     Video {
         ffmpeg: Child,
         frames: BufWriter<ChildStdin>,
-        temporary: TempPath,
-        path: PathBuf,
+        file: Staged,
     },
 }
 
@@ -67,21 +66,19 @@ impl Writer {
     /// Starts writing `output` with frames of `width` x `height` at `fps`.
     pub fn start(output: &Output, width: u32, height: u32, fps: f64) -> io::Result<Writer> {
         Ok(match output {
-            Output::Sequence(pattern) => Writer::Sequence(pattern.clone()),
+            Output::Sequence(pattern, format) => Writer::Sequence(pattern.clone(), *format),
             Output::Gif(path) => {
-                let file = temporary_beside(path, ".gif")?;
-                let (file, temporary) = file.into_parts();
+                let file = Staged::new(path, ".gif")?;
                 let side = |s: u32| u16::try_from(s).map_err(io::Error::other);
-                let mut encoder =
-                    gif::Encoder::new(BufWriter::new(file), side(width)?, side(height)?, &[])
-                        .map_err(io::Error::other)?;
+                let frames = BufWriter::new(file.file().try_clone()?);
+                let mut encoder = gif::Encoder::new(frames, side(width)?, side(height)?, &[])
+                    .map_err(io::Error::other)?;
                 encoder
                     .set_repeat(gif::Repeat::Infinite)
                     .map_err(io::Error::other)?;
                 Writer::Gif {
                     encoder,
-                    temporary,
-                    path: path.clone(),
+                    file,
                     fps,
                     written: 0,
                 }
@@ -91,26 +88,33 @@ impl Writer {
                     Codec::H264 => ".mp4",
                     Codec::Vp9 => ".webm",
                 };
-                let temporary = temporary_beside(path, extension)?.into_temp_path();
-                let mut ffmpeg = ffmpeg_command(&temporary, *codec, width, height, fps)
+                let file = Staged::new(path, extension)?;
+                let mut ffmpeg = ffmpeg_command(file.temporary_path(), *codec, width, height, fps)
                     .spawn()
                     .map_err(|e| io::Error::other(format!("cannot start ffmpeg: {e}")))?;
                 let stdin = ffmpeg.stdin.take().expect("stdin is piped");
                 Writer::Video {
                     ffmpeg,
                     frames: BufWriter::with_capacity(1 << 20, stdin),
-                    temporary,
-                    path: path.clone(),
+                    file,
                 }
             }
         })
     }
 
-    /// Writes frame `k` (the frames come in order).
-    pub fn frame(&mut self, k: u64, picture: &Picture) -> io::Result<()> {
-        match self {
-            Writer::Sequence(pattern) => {
-                write_atomic(&pattern.path(k), |out| write_png(out, picture))
+    /// Writes frame `k` (the frames come in order): a sequence's file
+    /// into `files`, to be committed with the frame's other files.
+    pub fn frame(
+        &mut self,
+        k: u64,
+        picture: &Picture,
+        files: &mut Outputs,
+    ) -> Result<(), FrameError> {
+        let written = match self {
+            Writer::Sequence(pattern, format) => {
+                return files
+                    .write(&pattern.path(k), |out| format.write(out, picture))
+                    .map_err(FrameError::File)
             }
             Writer::Gif {
                 encoder,
@@ -122,40 +126,32 @@ impl Writer {
                 let mut frame =
                     gif::Frame::from_rgb_speed(width, height, &srgb8(picture), GIF_QUANTIZER_SPEED);
                 frame.delay = gif_delay(*written, *fps);
-                encoder.write_frame(&frame).map_err(io::Error::other)?;
                 *written += 1;
-                Ok(())
+                encoder.write_frame(&frame).map_err(io::Error::other)
             }
             Writer::Video { frames, .. } => frames
                 .write_all(&srgb8(picture))
                 .map_err(|e| io::Error::other(format!("ffmpeg stopped taking frames: {e}"))),
-        }
+        };
+        written.map_err(FrameError::Stream)
     }
 
     /// Finishes the file and gives it its name.
     pub fn finish(self) -> io::Result<()> {
         match self {
-            Writer::Sequence(_) => Ok(()),
-            Writer::Gif {
-                encoder,
-                temporary,
-                path,
-                ..
-            } => {
-                let file = encoder
+            Writer::Sequence(..) => Ok(()),
+            Writer::Gif { encoder, file, .. } => {
+                encoder
                     .into_inner()
                     .map_err(io::Error::other)?
                     .into_inner()
                     .map_err(|e| e.into_error())?;
-                file.sync_all()?;
-                drop(file);
-                temporary.persist(&path).map_err(|e| e.error)
+                file.commit()
             }
             Writer::Video {
                 mut ffmpeg,
                 frames,
-                temporary,
-                path,
+                file,
             } => {
                 // Closing ffmpeg's input ends the video.
                 let flushed = frames.into_inner().map(drop).map_err(|e| e.into_error());
@@ -164,11 +160,19 @@ impl Writer {
                 if !status.success() {
                     return Err(io::Error::other(format!("ffmpeg failed ({status})")));
                 }
-                File::open(&temporary)?.sync_all()?;
-                temporary.persist(&path).map_err(|e| e.error)
+                file.commit()
             }
         }
     }
+}
+
+/// Why a frame was not written.
+#[derive(Debug)]
+pub enum FrameError {
+    /// A file of an image sequence, which the error names.
+    File(OutputError),
+    /// The GIF's encoder or ffmpeg's input.
+    Stream(io::Error),
 }
 
 /// ffmpeg reading raw sRGB frames on stdin and writing `out`: yuv420p,

@@ -3,10 +3,13 @@
 //! In: the flag's text. Out: an [`Output`], or a message saying why the
 //! text names no output imp4c can write. A printf-style `%d` or `%0Nd`
 //! (`%%` is a percent sign) makes an image sequence numbered by the global
-//! frame number; a name ending in `.gif`, `.mp4` or `.webm` is one
-//! animated file.
+//! frame number, in the format its extension names, as a still's
+//! ([`crate::render::formats`]); a name ending in `.gif`, `.mp4` or `.webm`
+//! is one animated file.
 
 use std::path::{Path, PathBuf};
+
+use crate::render::formats::{DepthFormat, ImageFormat};
 
 /// A file name with one frame-number placeholder: `out/tiger-%04d.png`.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -76,19 +79,13 @@ impl Pattern {
             width = self.width
         ))
     }
-
-    /// Whether the name ends in `.extension` (any case).
-    pub fn has_extension(&self, extension: &str) -> bool {
-        let suffix = format!(".{extension}");
-        self.after.to_ascii_lowercase().ends_with(&suffix)
-    }
 }
 
 /// What `-o` asks an animation to write.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Output {
-    /// One PNG a frame.
-    Sequence(Pattern),
+    /// One picture file a frame.
+    Sequence(Pattern, ImageFormat),
     /// One animated GIF.
     Gif(PathBuf),
     /// One video, made by ffmpeg.
@@ -108,13 +105,13 @@ impl Output {
     /// The output `-o TEXT` names, or why it names none (a usage error).
     pub fn parse(text: &str) -> Result<Output, String> {
         if let Some(pattern) = Pattern::parse(text)? {
-            if !pattern.has_extension("png") {
-                return Err(format!(
-                    "-o {text}: an image sequence is written as PNG files: end the pattern \
-                     in .png, for example out/frame-%04d.png"
-                ));
-            }
-            return Ok(Output::Sequence(pattern));
+            let format = ImageFormat::of("-o", Path::new(text)).map_err(|_| {
+                format!(
+                    "-o {text}: an image sequence is written as PNG or EXR files: end the \
+                     pattern in .png or .exr, for example out/frame-%04d.png"
+                )
+            })?;
+            return Ok(Output::Sequence(pattern, format));
         }
         let path = PathBuf::from(text);
         if has_extension(&path, "gif") {
@@ -132,19 +129,20 @@ impl Output {
         } else {
             Err(format!(
                 "-o {text}: an animation is written as an image sequence (a name with %d \
-                 or %04d, ending in .png), a .gif, an .mp4 or a .webm"
+                 or %04d, ending in .png or .exr), a .gif, an .mp4 or a .webm"
             ))
         }
     }
 }
 
-/// The `--depth PATTERN` of an animation: a PFM a frame.
-pub fn depth_pattern(text: &str) -> Result<Pattern, String> {
-    match Pattern::parse(text)? {
-        Some(pattern) if pattern.has_extension("pfm") => Ok(pattern),
+/// The `--depth PATTERN` of an animation: a PFM or an EXR a frame.
+pub fn depth_pattern(text: &str) -> Result<(Pattern, DepthFormat), String> {
+    let format = DepthFormat::of("--depth", Path::new(text)).ok();
+    match (Pattern::parse(text)?, format) {
+        (Some(pattern), Some(format)) => Ok((pattern, format)),
         _ => Err(format!(
-            "--depth {text}: an animation's depths are one PFM a frame: give a pattern \
-             with %d or %04d ending in .pfm, for example out/depth-%04d.pfm"
+            "--depth {text}: an animation's depths are one PFM or EXR a frame: give a \
+             pattern with %d or %04d ending in .pfm or .exr, for example out/depth-%04d.pfm"
         )),
     }
 }
@@ -188,7 +186,11 @@ mod tests {
     fn the_output_kind_follows_the_name() {
         assert!(matches!(
             Output::parse("a/%04d.png"),
-            Ok(Output::Sequence(_))
+            Ok(Output::Sequence(_, ImageFormat::Png))
+        ));
+        assert!(matches!(
+            Output::parse("a/%04d.EXR"),
+            Ok(Output::Sequence(_, ImageFormat::Exr))
         ));
         assert_eq!(
             Output::parse("turn.GIF"),
@@ -208,10 +210,20 @@ mod tests {
                 ..
             })
         ));
-        for text in ["turn.png", "turn", "turn-%04d.jpg", "turn-%d.gif"] {
+        for text in [
+            "turn.png",
+            "turn",
+            "turn-%04d.jpg",
+            "turn-%d.gif",
+            "-",
+            "%d",
+        ] {
             assert!(Output::parse(text).is_err(), "{text}");
         }
-        assert!(depth_pattern("d-%04d.pfm").is_ok());
-        assert!(depth_pattern("d.pfm").is_err());
+        assert_eq!(depth_pattern("d-%04d.pfm").unwrap().1, DepthFormat::Pfm);
+        assert_eq!(depth_pattern("d-%04d.exr").unwrap().1, DepthFormat::Exr);
+        for text in ["d.pfm", "d-%d.png", "-"] {
+            assert!(depth_pattern(text).is_err(), "{text}");
+        }
     }
 }

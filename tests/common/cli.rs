@@ -1,0 +1,26 @@
+//! Running the `imp4c` binary in a folder of a test's own.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// `imp4c ARGS`, run in `dir`, to completion.
+pub fn imp4c(args: &[&str], dir: &Path) -> Output {
+    imp4c_command(args, dir).output().expect("cannot run imp4c")
+}
+
+/// The `imp4c ARGS` command in `dir`, to be run as a test needs.
+pub fn imp4c_command(args: &[&str], dir: &Path) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_imp4c"));
+    command.args(args).current_dir(dir);
+    command
+}
+
+/// A run's standard error, as text.
+pub fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// The path of the example scene `name` (`tiger.imp4`).
+pub fn example(name: &str) -> String {
+    format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))
+}

@@ -67,6 +67,13 @@ fn full_device(path: &Path) {
     assert!(fs::metadata(path).unwrap().file_type().is_char_device());
 }
 
+/// Asserts that the run of `flags` failed with exit code 2, saying `message`.
+fn assert_exit_2(output: &Output, flags: &[&str], message: &str) {
+    let said = stderr(output);
+    assert_eq!(output.status.code(), Some(2), "{flags:?}: {said}");
+    assert!(said.contains(message), "{flags:?}: {said}");
+}
+
 fn is_char_device(path: &Path) -> bool {
     fs::metadata(path).unwrap().file_type().is_char_device()
 }
@@ -108,17 +115,7 @@ fn an_extension_imp4c_does_not_write_is_a_usage_error_naming_the_known_ones() {
     ];
     for (flags, message) in cases {
         let output = still(flags, dir.path());
-        assert_eq!(
-            output.status.code(),
-            Some(2),
-            "{flags:?}: {}",
-            stderr(&output)
-        );
-        assert!(
-            stderr(&output).contains(message),
-            "{flags:?}: {}",
-            stderr(&output)
-        );
+        assert_exit_2(&output, flags, message);
         assert!(output.stdout.is_empty(), "{flags:?}");
     }
     assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
@@ -244,17 +241,9 @@ fn a_full_device_stays_a_device_and_its_error_exits_2() {
         &["-o", "x.png", "--depth", "full"],
     ] {
         let output = still(flags, dir.path());
-        assert_eq!(
-            output.status.code(),
-            Some(2),
-            "{flags:?}: {}",
-            stderr(&output)
-        );
-        assert_eq!(
-            stderr(&output).trim_end(),
-            "error: cannot write full: No space left on device (os error 28)",
-            "{flags:?}"
-        );
+        let message = "error: cannot write full: No space left on device (os error 28)";
+        assert_exit_2(&output, flags, message);
+        assert_eq!(stderr(&output).trim_end(), message, "{flags:?}");
         assert!(is_char_device(&full), "{flags:?}");
     }
     assert_eq!(names(dir.path()), ["full"], "no x.png, no temporary");
@@ -283,16 +272,7 @@ fn a_run_s_outputs_are_committed_together() {
         ],
     ] {
         let output = still(flags, dir.path());
-        assert_eq!(
-            output.status.code(),
-            Some(2),
-            "{flags:?}: {}",
-            stderr(&output)
-        );
-        assert!(
-            stderr(&output).contains("No space left on device"),
-            "{flags:?}"
-        );
+        assert_exit_2(&output, flags, "No space left on device");
         for name in ["x.png", "x.pfm", "x.nrrd"] {
             let bytes = fs::read(dir.path().join(name)).unwrap();
             assert_eq!(bytes, b"old", "{flags:?} replaced {name}");
@@ -322,17 +302,8 @@ fn errors_name_the_user_s_path_never_a_temporary() {
         (&["--depth", "folder.pfm"], "folder.pfm"),
     ] {
         let output = still(flags, dir.path());
-        assert_eq!(
-            output.status.code(),
-            Some(2),
-            "{flags:?}: {}",
-            stderr(&output)
-        );
+        assert_exit_2(&output, flags, &format!("error: cannot write {path}: "));
         let message = stderr(&output);
-        assert!(
-            message.starts_with(&format!("error: cannot write {path}: ")),
-            "{message}"
-        );
         assert!(
             !message.contains(".imp4-") && !message.contains(".tmp"),
             "{message}"

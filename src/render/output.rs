@@ -448,13 +448,17 @@ mod tests {
         let (first, second) = (dir.path().join("x.png"), dir.path().join("x.pfm"));
         fs::write(&first, b"old png").unwrap();
         fs::write(&second, b"old pfm").unwrap();
-        let mut outputs = Outputs::new();
-        outputs
-            .write(&first, |out| out.write_all(b"new png"))
-            .unwrap();
-        outputs
-            .write(&second, |out| out.write_all(b"new pfm"))
-            .unwrap();
+        let both = || {
+            let mut outputs = Outputs::new();
+            outputs
+                .write(&first, |out| out.write_all(b"new png"))
+                .unwrap();
+            outputs
+                .write(&second, |out| out.write_all(b"new pfm"))
+                .unwrap();
+            outputs
+        };
+        let mut outputs = both();
         assert_eq!(fs::read(&first).unwrap(), b"old png", "before the commit");
         outputs
             .write(Path::new("/dev/full"), |out| out.write_all(b"depth"))
@@ -466,14 +470,7 @@ mod tests {
         assert_eq!(fs::read(&second).unwrap(), b"old pfm");
         assert_eq!(names(dir.path()), ["x.pfm", "x.png"]);
 
-        let mut outputs = Outputs::new();
-        outputs
-            .write(&first, |out| out.write_all(b"new png"))
-            .unwrap();
-        outputs
-            .write(&second, |out| out.write_all(b"new pfm"))
-            .unwrap();
-        outputs.commit().unwrap();
+        both().commit().unwrap();
         assert_eq!(fs::read(&first).unwrap(), b"new png");
         assert_eq!(fs::read(&second).unwrap(), b"new pfm");
     }

@@ -23,8 +23,8 @@
 //!
 //! Memory: the picture, [`Picture::BYTES_PER_PIXEL`] bytes a pixel, and a
 //! working set that does not grow with the image (a tile, a row); the PNG
-//! and PFM are encoded row by row into their temporary files, an EXR a
-//! block of rows at a time.
+//! and PFM are encoded row by row into their temporary files, an EXR in
+//! blocks of 16 rows, a few at a time.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

@@ -14,9 +14,9 @@
 //! depth of 100 to steps of 0.06, and the colours keep what the renderer
 //! computed. No alpha: a miss shows the background colour, not nothing.
 //! The encoder asks each pixel of the picture as it fills a block of rows,
-//! so writing holds a block, never a copy of the image; with rows in
-//! increasing order its threads' blocks are written in order, so the bytes
-//! are the same on every run.
+//! so writing holds the blocks its threads are compressing, never a copy
+//! of the image; with rows in increasing order the blocks are written in
+//! order, so the bytes are the same on every run.
 
 use std::io::{self, Seek, Write};
 

@@ -132,8 +132,9 @@ fn an_exr_holds_the_linear_colours_and_the_depth_as_z() {
     let output = still(&["-o", "out.png", "--depth", "d.pfm"], dir.path());
     assert!(output.status.success(), "{}", stderr(&output));
 
-    let (width, height, channels) = read_channels(&fs::read(dir.path().join("out.exr")).unwrap())
+    let exr = read_channels(&fs::read(dir.path().join("out.exr")).unwrap())
         .expect("the exr crate reads the file");
+    let (width, height, channels) = (exr.width, exr.height, exr.channels);
     assert_eq!((width, height), (20, 10));
     let names: Vec<&str> = channels.iter().map(|(name, _)| name.as_str()).collect();
     assert_eq!(names, ["B", "G", "R", "Z"]);
@@ -142,7 +143,9 @@ fn an_exr_holds_the_linear_colours_and_the_depth_as_z() {
     assert!((pfm[4 * 20 + 10] - 3.5).abs() < 0.05);
     assert_eq!(pfm[0], f32::INFINITY);
 
-    let (_, _, depth_only) = read_channels(&fs::read(dir.path().join("d.exr")).unwrap()).unwrap();
+    let depth_only = read_channels(&fs::read(dir.path().join("d.exr")).unwrap())
+        .unwrap()
+        .channels;
     assert_eq!(depth_only.len(), 1);
     assert_eq!(depth_only[0], ("Z".to_string(), pfm));
 
@@ -358,9 +361,8 @@ fn a_frame_error_names_the_failing_frame_s_file() {
         !out.contains(&"f-01.exr".to_string()),
         "frame 1's picture waits for its depth"
     );
-    let (_, _, channels) =
-        read_channels(&fs::read(dir.path().join("out/f-00.exr")).unwrap()).unwrap();
-    assert_eq!(channels.len(), 4);
+    let frame = read_channels(&fs::read(dir.path().join("out/f-00.exr")).unwrap()).unwrap();
+    assert_eq!(frame.channels.len(), 4);
 }
 
 #[test]

@@ -72,9 +72,18 @@ fn io_error(error: exr::error::Error) -> io::Error {
     }
 }
 
-/// An EXR's channels by name, each a row-major f32 plane with row 0 at the
-/// top, and its size; for tests.
-pub fn read_channels(bytes: &[u8]) -> Option<(usize, usize, Vec<(String, Vec<f32>)>)> {
+/// An EXR read back ([`read_channels`]); for tests.
+#[derive(Debug)]
+pub struct ExrChannels {
+    pub width: usize,
+    pub height: usize,
+    /// Each channel's name and values, a row-major f32 plane with row 0 at
+    /// the top, in the file's (alphabetical) order.
+    pub channels: Vec<(String, Vec<f32>)>,
+}
+
+/// An EXR's size and channels; for tests.
+pub fn read_channels(bytes: &[u8]) -> Option<ExrChannels> {
     let image = exr::prelude::read()
         .no_deep_data()
         .largest_resolution_level()
@@ -93,7 +102,11 @@ pub fn read_channels(bytes: &[u8]) -> Option<(usize, usize, Vec<(String, Vec<f32
             (channel.name.to_string(), values)
         })
         .collect();
-    Some((layer.size.width(), layer.size.height(), channels))
+    Some(ExrChannels {
+        width: layer.size.width(),
+        height: layer.size.height(),
+        channels,
+    })
 }
 
 #[cfg(test)]
@@ -114,8 +127,9 @@ mod tests {
     fn a_colour_exr_holds_linear_rgb_and_the_depth_as_z() {
         let mut bytes = io::Cursor::new(Vec::new());
         write_color(&mut bytes, &picture()).unwrap();
-        let (width, height, channels) = read_channels(bytes.get_ref()).unwrap();
-        assert_eq!((width, height), (3, 2));
+        let exr = read_channels(bytes.get_ref()).unwrap();
+        assert_eq!((exr.width, exr.height), (3, 2));
+        let channels = exr.channels;
         let names: Vec<&str> = channels.iter().map(|(name, _)| name.as_str()).collect();
         assert_eq!(names, ["B", "G", "R", "Z"], "EXR sorts its channels");
         assert_eq!(
@@ -137,7 +151,7 @@ mod tests {
         };
         let bytes = encode();
         assert_eq!(bytes, encode());
-        let (_, _, channels) = read_channels(&bytes).unwrap();
+        let channels = read_channels(&bytes).unwrap().channels;
         assert_eq!(channels.len(), 1);
         assert_eq!(channels[0].0, "Z");
         assert_eq!(channels[0].1, picture().depth);

@@ -29,6 +29,8 @@ enum Command {
     Info(cli::InfoArgs),
     /// Open a scene in the interactive viewer: turn it in the six planes of R^4, live.
     View(cli::ViewArgs),
+    /// Join the parts of a still rendered with `imp4c --region` into one PNG, streamed.
+    Join(cli::JoinArgs),
     /// Print a shell completion script for imp4 (or, with --command imp4c, for imp4c).
     Completions(cli::CompletionsArgs),
 }
@@ -42,6 +44,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => cli::eval_command(&args),
         Command::Info(args) => cli::info_command(&args),
         Command::View(args) => cli::view_command(&args),
+        Command::Join(args) => cli::join_command(&args),
         Command::Completions(args) => cli::completions_command(&args, Cli::command()),
     }))
 }

@@ -35,11 +35,12 @@ use crate::diagnostics::{colors, render_colored, Problem, Sources};
 use crate::ir::{LookError, Roots, Scene, ViewMode};
 use crate::render::engine::{EngineError, Progress, Unit};
 use crate::render::gpu::GpuError;
-use crate::render::image::{check_writable, write_atomic, write_pfm, write_png};
+use crate::render::image::{check_writable, write_atomic, write_pfm, write_png_tagged};
 use crate::render::nrrd::{write_colors, write_depths};
 use crate::render::{Backend, BuildProgress, Engine, Overrides, TreeScope};
 
 use super::animate::{self, AnimateArgs};
+use super::farm;
 use super::params::param_values;
 use super::{invalid_shader, EXIT_INTERNAL, EXIT_USAGE};
 
@@ -118,6 +119,17 @@ pub struct RenderArgs {
     /// Report the tree, the counts and the times on standard error.
     #[arg(short, long)]
     pub verbose: bool,
+    /// Render only this rectangle of the picture, X,Y,W,H in pixels from
+    /// the top-left corner: one part of a still for a render farm, byte for
+    /// byte the whole render's pixels there (join the parts with `imp4
+    /// join`). With --skip-existing, an existing part is left as it is.
+    #[arg(
+        long,
+        value_name = "X,Y,W,H",
+        allow_hyphen_values = true,
+        help_heading = "Render farm"
+    )]
+    pub region: Option<String>,
     #[command(flatten)]
     pub animation: AnimateArgs,
 }
@@ -149,6 +161,7 @@ impl RenderArgs {
             ("--volume-rgba", self.volume_rgba.is_some()),
             ("--backend", self.backend.is_some()),
             ("-v", self.verbose),
+            ("--region", self.region.is_some()),
             ("--animate", !self.animation.animate.is_empty()),
             ("--frames", self.animation.frames.is_some()),
             ("--cyclic", self.animation.cyclic),
@@ -172,7 +185,8 @@ pub fn render_command(
     sources: &Sources,
     scene_path: &Path,
 ) -> u8 {
-    let result = if args.animation.is_set() {
+    // A region is a still's part, which --skip-existing may leave as it is.
+    let result = if args.animation.is_set() && args.region.is_none() {
         animate::run(args, scene, sources)
     } else {
         run(args, scene, sources, scene_path)
@@ -265,6 +279,13 @@ fn run(
     for path in outputs.chain(volumes.into_iter().flatten()) {
         check_writable(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
+    let mut part = farm::Part::from_flags(args, &overrides.settings(&scene.render), volume)?;
+    if part
+        .as_mut()
+        .is_some_and(|part| part.skipped(args, &output))
+    {
+        return Ok(());
+    }
 
     let start = Instant::now();
     let bar = progress_bar("building the 16-trees");
@@ -312,9 +333,11 @@ fn run(
             bar.set_position(step.done);
         }
     };
-    let picture = engine
-        .render(&camera, width, height, &show(volume))
-        .map_err(failure)?;
+    let picture = match &part {
+        Some(part) => engine.render_view(part.view(&camera), &show(false)),
+        None => engine.render(&camera, width, height, &show(volume)),
+    }
+    .map_err(failure)?;
     // Before a slice view's retina is cast for --volume, which has counts
     // and times of its own.
     let report = args
@@ -335,12 +358,16 @@ fn run(
         eprintln!("{report}");
     }
 
-    save(&output, |out| write_png(out, &picture))?;
+    let text = part.as_ref().map(farm::Part::text).unwrap_or_default();
+    save(&output, |out| write_png_tagged(out, &picture, &text))?;
     if let Some(depth) = &args.depth {
         save(depth, |out| write_pfm(out, &picture))?;
     }
     if args.verbose {
         eprintln!("{:.3?} in all", start.elapsed());
+    }
+    if let Some(part) = &mut part {
+        part.done(engine.render_time(), start.elapsed());
     }
     Ok(())
 }

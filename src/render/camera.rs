@@ -20,6 +20,10 @@
 //!   The term is left out where it is 0, so the middle layer of an odd
 //!   retina is that slice, bit for bit.
 //! - Every direction has unit length, so a ray parameter is a distance.
+//! - A view may cast only a [`Region`] of its image (`imp4c --region`):
+//!   pixel (i, j) of the region is pixel (x + i, y + j) of the image, with
+//!   the very same ray, so a region is byte for byte that part of the
+//!   whole picture.
 
 use glam::{DMat4, DVec4};
 
@@ -86,8 +90,46 @@ impl Frame {
     }
 }
 
+/// A rectangle of an image's pixels: `width` x `height` from column `x`
+/// and row `y` (the top-left pixel).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Region {
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Region {
+    /// All of a `width` x `height` image.
+    pub fn whole(width: u32, height: u32) -> Region {
+        Region {
+            x: 0,
+            y: 0,
+            width,
+            height,
+        }
+    }
+
+    /// The column after the last one, in u64 so that it cannot overflow.
+    pub fn right(&self) -> u64 {
+        u64::from(self.x) + u64::from(self.width)
+    }
+
+    /// The row after the last one, in u64 so that it cannot overflow.
+    pub fn bottom(&self) -> u64 {
+        u64::from(self.y) + u64::from(self.height)
+    }
+
+    /// Whether the region is inside a `width` x `height` image.
+    pub fn fits(&self, width: u32, height: u32) -> bool {
+        self.right() <= u64::from(width) && self.bottom() <= u64::from(height)
+    }
+}
+
 /// Rays of a `width` x `height` image seen by one camera: a slice view,
-/// or a retina's `layers` layers stacked top to bottom.
+/// or a retina's `layers` layers stacked top to bottom; of it, the
+/// [`Region`] that a render casts (all of it, but for `imp4c --region`).
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct View {
     pub from: DVec4,
@@ -100,6 +142,8 @@ pub struct View {
     /// [`View::half_height`], computed once: every ray and every pixel
     /// footprint needs it, and a tangent per pixel showed in profiles.
     half_height: f64,
+    /// The pixels a render casts, inside the image.
+    region: Region,
 }
 
 impl View {
@@ -115,7 +159,20 @@ impl View {
                 Projection::Perspective { fov } => (fov / 2.0).tan(),
                 Projection::Orthographic { height } => height / 2.0,
             },
+            region: Region::whole(width, height),
         }
+    }
+
+    /// The same rays, of which a render casts only `region`'s, or `None`
+    /// when `region` is empty or leaves the image.
+    pub fn cropped(self, region: Region) -> Option<View> {
+        let inside = region.width > 0 && region.height > 0 && region.fits(self.width, self.height);
+        inside.then_some(View { region, ..self })
+    }
+
+    /// The pixels a render casts: its picture is this region.
+    pub fn region(&self) -> Region {
+        self.region
     }
 
     /// The retina of side `side`: `side` layers of `side` x `side` voxels.
@@ -123,6 +180,7 @@ impl View {
         View {
             height: side * side,
             layers: side,
+            region: Region::whole(side, side * side),
             ..View::new(camera, side, side)
         }
     }
@@ -235,6 +293,32 @@ mod tests {
         let m = Frame::new(&c).matrix();
         assert!((m.transpose() * m - DMat4::IDENTITY).abs_diff_eq(DMat4::ZERO, 1e-12));
         assert!((m.determinant() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_region_casts_the_rays_of_its_place_in_the_image() {
+        let view = View::new(&camera(4.0 * DVec4::W, DVec4::Y, DVec4::Z), 7, 5);
+        let region = Region {
+            x: 2,
+            y: 1,
+            width: 5,
+            height: 4,
+        };
+        let part = view.cropped(region).expect("inside");
+        assert_eq!(part.region(), region);
+        assert_eq!(part.ray(4, 3), view.ray(4, 3));
+        assert_eq!(view.region(), Region::whole(7, 5));
+        for outside in [
+            Region { x: 3, ..region },
+            Region { y: 2, ..region },
+            Region { width: 0, ..region },
+            Region {
+                x: u32::MAX,
+                ..region
+            },
+        ] {
+            assert_eq!(view.cropped(outside), None, "{outside:?}");
+        }
     }
 
     #[test]

@@ -44,7 +44,10 @@ where
     E: FieldEvaluator,
     M: Fn() -> Vec<E> + Sync + Send,
 {
-    let (width, height) = (prepared.view.width, prepared.view.height);
+    // The picture is the view's region; its pixels keep their places in
+    // the image, so their rays are the whole picture's.
+    let region = prepared.view.region();
+    let (width, height) = (region.width, region.height);
     let mut picture = Picture::new(width, height, prepared.look.background);
     let row_length = (width as usize).max(1);
     let stats = picture
@@ -62,7 +65,7 @@ where
                 let before = worker.counts.clone();
                 let mut hits = 0;
                 for (i, (color, depth)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
-                    let (c, t) = worker.pixel(i as u32, j as u32);
+                    let (c, t) = worker.pixel(region.x + i as u32, region.y + j as u32);
                     hits += u64::from(t.is_finite());
                     *color = c.as_vec3();
                     *depth = t as f32;

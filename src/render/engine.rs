@@ -287,6 +287,17 @@ impl Engine {
         }
     }
 
+    /// Casts `view`'s rays as a slice view, whatever the settings' view:
+    /// with [`View::cropped`], the part of [`Engine::render`]'s picture in
+    /// its region, byte for byte (the same rays, cast only there).
+    pub fn render_view(
+        &mut self,
+        view: View,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<Picture, EngineError> {
+        self.cast(view, progress)
+    }
+
     /// The retina that `camera` sees at the settings' side, cast unless
     /// the last one cast is still right: an orbit, an opacity or a new
     /// picture size only composites it again.

@@ -71,7 +71,39 @@ pub fn pixels_within(a: &Picture, b: &Picture, tolerance: u8) -> usize {
 
 /// Encodes `picture` as an 8-bit sRGB PNG into `out`, a row at a time.
 pub fn write_png(out: impl Write, picture: &Picture) -> io::Result<()> {
-    let mut encoder = png::Encoder::new(out, picture.width, picture.height);
+    write_png_tagged(out, picture, &[])
+}
+
+/// [`write_png`] with `text` as tEXt chunks (keyword, text) before the
+/// pixels.
+pub fn write_png_tagged(
+    out: impl Write,
+    picture: &Picture,
+    text: &[(&str, String)],
+) -> io::Result<()> {
+    write_png_rows(out, picture.width, picture.height, text, |stream| {
+        let mut row = Vec::with_capacity(3 * picture.width as usize);
+        for (colors, _) in picture.rows() {
+            row.clear();
+            row.extend(colors.iter().flat_map(|&c| srgb8_pixel(c)));
+            stream.write_all(&row)?;
+        }
+        Ok(())
+    })
+}
+
+/// Encodes a `width` x `height` 8-bit sRGB PNG, with `text` as tEXt
+/// chunks, into `out`: `rows` writes the rows (3 bytes a pixel, top
+/// first) as they come. Every PNG imp4 writes is encoded here, so the
+/// same rows make the same bytes, whoever writes them.
+pub fn write_png_rows<W: Write>(
+    out: W,
+    width: u32,
+    height: u32,
+    text: &[(&str, String)],
+    rows: impl FnOnce(&mut png::StreamWriter<'_, W>) -> io::Result<()>,
+) -> io::Result<()> {
+    let mut encoder = png::Encoder::new(out, width, height);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
@@ -79,17 +111,17 @@ pub fn write_png(out: impl Write, picture: &Picture) -> io::Result<()> {
     // (one core, after the render) for files 7% smaller; the fast levels'
     // files are 40% larger.
     encoder.set_deflate_compression(png::DeflateCompression::Level(3));
+    for (keyword, text) in text {
+        encoder
+            .add_text_chunk(keyword.to_string(), text.clone())
+            .map_err(io::Error::other)?;
+    }
     let mut writer = encoder.write_header().map_err(io::Error::other)?;
     {
         let mut stream = writer
             .stream_writer_with_size(PNG_CHUNK)
             .map_err(io::Error::other)?;
-        let mut row = Vec::with_capacity(3 * picture.width as usize);
-        for (colors, _) in picture.rows() {
-            row.clear();
-            row.extend(colors.iter().flat_map(|&c| srgb8_pixel(c)));
-            stream.write_all(&row)?;
-        }
+        rows(&mut stream)?;
         stream.finish().map_err(io::Error::other)?;
     }
     writer.finish().map_err(io::Error::other)

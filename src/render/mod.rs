@@ -84,6 +84,7 @@ mod field;
 pub mod gpu;
 pub mod image;
 pub mod nrrd;
+pub mod parts;
 pub mod roots;
 pub mod volume;
 
@@ -96,7 +97,7 @@ use crate::ir::{
 };
 use crate::tree16::{LevelProgress, Slice, Tree16, TreeError};
 
-pub use camera::{Frame, Ray, View};
+pub use camera::{Frame, Ray, Region, View};
 pub use engine::{Backend, Engine, EngineError};
 pub use roots::{refine, sign_change};
 
@@ -475,10 +476,11 @@ impl Renderer {
         self.follow_view();
     }
 
-    /// The size of the image last cast: a slice view's picture, or a
-    /// retina of side N as N x N^2.
+    /// The size of the image last cast: a slice view's picture (its
+    /// region's, for part of one), or a retina of side N as N x N^2.
     pub fn size(&self) -> (u32, u32) {
-        (self.prepared.view.width, self.prepared.view.height)
+        let region = self.prepared.view.region();
+        (region.width, region.height)
     }
 
     /// The size of the pictures the settings ask for, in either view.

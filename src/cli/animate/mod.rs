@@ -30,6 +30,7 @@ use clap::Args;
 use output::MAX_GIF_FPS;
 use pattern::{Output, Pattern};
 
+use super::farm::TaskLog;
 use super::params::{param_values, parse_number};
 use super::render::{
     failure, look_failure, overrides, print_notes, progress_bar, save, Failure, RenderArgs,
@@ -328,11 +329,25 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
         }
     }
     prepare_outputs(&plan)?;
-    let todo: Vec<u64> = (plan.first..=plan.last)
-        .filter(|&k| !(plan.skip_existing && plan.frame_files(k).iter().all(|f| f.exists())))
-        .collect();
+    // A farm's task (a frame range) logs every frame, and a last line.
+    let mut log = args
+        .animation
+        .frame_range
+        .is_some()
+        .then(|| TaskLog::new("frame", !args.verbose));
+    let mut todo = Vec::new();
+    for k in plan.first..=plan.last {
+        let files = plan.frame_files(k);
+        match plan.skip_existing && files.iter().all(|f| f.exists()) {
+            true => log
+                .iter_mut()
+                .for_each(|log| log.skipped(&k.to_string(), &files)),
+            false => todo.push(k),
+        }
+    }
     let Some(&first) = todo.first() else {
         eprintln!("note: every frame's files exist already (--skip-existing)");
+        log.iter().for_each(|log| log.done(start.elapsed()));
         return Ok(());
     };
     if matches!(plan.output, Output::Video { .. }) {
@@ -366,6 +381,9 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
             save(&path, |out| write_pfm(out, &picture))?;
         }
         bar.inc(1);
+        if let Some(log) = &mut log {
+            log.rendered(&k.to_string(), frame_start.elapsed());
+        }
         if args.verbose {
             bar.suspend(|| {
                 eprintln!(
@@ -385,6 +403,7 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
     if args.verbose {
         eprintln!("{} frames in {:.3?}", todo.len(), start.elapsed());
     }
+    log.iter().for_each(|log| log.done(start.elapsed()));
     Ok(())
 }
 

@@ -404,7 +404,10 @@ impl GpuRenderer {
         }
         self.write_frame(renderer);
         self.write_look(renderer);
-        let (width, height) = renderer.size();
+        // The picture is the view's region: tiles of it are cast at their
+        // places in the image, so their rays are the whole picture's.
+        let region = renderer.prepared().view.region();
+        let (width, height) = (region.width, region.height);
         let mut picture = Picture::new(width, height, renderer.prepared().look.background);
         let side = self.tile_side(renderer);
         let limit = tile_timeout();
@@ -412,7 +415,12 @@ impl GpuRenderer {
             for tile_x in (0..width).step_by(side as usize) {
                 let size = (side.min(width - tile_x), side.min(height - tile_y));
                 let pipeline = self.pipelines[slot].as_ref().expect("made above");
-                self.cast_tile(pipeline, &mut picture, (tile_x, tile_y), size, limit)?;
+                let tile = Tile {
+                    origin: (region.x + tile_x, region.y + tile_y),
+                    place: (tile_x, tile_y),
+                    size,
+                };
+                self.cast_tile(pipeline, &mut picture, tile, limit)?;
                 progress();
             }
         }
@@ -612,8 +620,11 @@ impl GpuRenderer {
         &self,
         pipeline: &wgpu::ComputePipeline,
         picture: &mut Picture,
-        origin: (u32, u32),
-        size: (u32, u32),
+        Tile {
+            origin,
+            place,
+            size,
+        }: Tile,
         limit: Duration,
     ) -> Result<(), GpuError> {
         let mut tile = StructBytes::new(&self.module, "Tile");
@@ -649,7 +660,7 @@ impl GpuRenderer {
         let mut k = 0u32;
         self.gpu
             .read_vec4s(&self.readback, bytes, submission, limit, |pixel| {
-                let index = picture.index(origin.0 + k % size.0, origin.1 + k / size.0);
+                let index = picture.index(place.0 + k % size.0, place.1 + k / size.0);
                 picture.color[index] = Vec3::new(pixel[0], pixel[1], pixel[2]);
                 picture.depth[index] = if pixel[3] < 0.0 {
                     f32::INFINITY
@@ -659,6 +670,15 @@ impl GpuRenderer {
                 k += 1;
             })
     }
+}
+
+/// One dispatch's pixels: `size` pixels from pixel `origin` of the image,
+/// read back to `place` in the picture (the image's region).
+#[derive(Copy, Clone, Debug)]
+struct Tile {
+    origin: (u32, u32),
+    place: (u32, u32),
+    size: (u32, u32),
 }
 
 /// The bindings of raycast.wgsl, in its order: the frame, tile, params,

@@ -322,13 +322,13 @@ mod tests {
 
     #[test]
     fn overlaps_and_gaps_are_reported_with_where() {
-        let overlapping = [
+        let gapped = [
             part("a", 0, 0, 5, 3),
             part("b", 4, 1, 6, 4),
             part("c", 0, 3, 4, 2),
         ];
         assert_eq!(
-            check_tiling(10, 5, &overlapping),
+            check_tiling(10, 5, &gapped),
             Err("no part covers columns 5 to 9 of rows 0 to 0".to_string())
         );
         let overlapping = [part("a", 0, 0, 6, 5), part("b", 4, 0, 6, 5)];

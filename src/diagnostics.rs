@@ -17,7 +17,8 @@ use codespan_reporting::term::termcolor;
 use serde::Serialize;
 
 pub use crate::check::Problem;
-use crate::check::{Allowed, Arity, CameraDefect, CheckError, FileKind, Unreadable};
+use crate::check::{Arity, CameraDefect, CheckError, FileKind, Unreadable};
+use crate::ir::LookError;
 pub use crate::source::Sources;
 use crate::span::{FileId, Span};
 use crate::syntax::SyntaxError;
@@ -183,23 +184,6 @@ fn expected_hint(expected: &[String]) -> Option<String> {
         _ if names.len() <= SHOWN => format!("expected one of {}", names.join(", ")),
         _ => format!("expected one of {}, ...", names[..SHOWN].join(", ")),
     })
-}
-
-fn allowed_text(allowed: &Allowed) -> String {
-    match *allowed {
-        Allowed::Closed(lo, hi) => format!("in [{lo}, {hi}]"),
-        Allowed::Open {
-            lo,
-            hi,
-            degrees: true,
-        } => {
-            format!("in ({}, {}) degrees", lo.to_degrees(), hi.to_degrees())
-        }
-        Allowed::Open { lo, hi, .. } => format!("in ({lo}, {hi})"),
-        Allowed::AtLeast(lo) => format!("at least {lo}"),
-        Allowed::Above(lo) => format!("greater than {lo}"),
-        Allowed::Finite => "finite".to_string(),
-    }
 }
 
 fn arity_text(arity: &Arity) -> String {
@@ -387,14 +371,14 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
             ),
             Some("write `f(x, y, z, w) = ...;` or `f(p) = ...;`".into()),
         ),
-        E::OutOfRange {
+        E::Rule(LookError::OutOfRange {
             span,
             what,
             value,
             allowed,
-        } => hinted(
-            error(format!("{what} must be {}", allowed_text(allowed)), *span),
-            Some(format!("this is {}", show_value(*value, allowed))),
+        }) => hinted(
+            error(format!("{what} must be {}", allowed), *span),
+            Some(format!("this is {}", allowed.show(*value))),
         ),
         E::NotInteger { span, what, value } => hinted(
             error(format!("{what} must be a whole number"), *span),
@@ -434,8 +418,10 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
                     .into(),
             ),
         ),
-        E::NotFinite { span, what } => error(format!("{what} must be finite"), *span),
-        E::DegenerateCamera { span, defect } => {
+        E::Rule(LookError::NotFinite { span, what }) => {
+            error(format!("{what} must be finite"), *span)
+        }
+        E::Rule(LookError::DegenerateCamera { span, defect }) => {
             let (message, hint) = match defect {
                 CameraDefect::FromEqualsTo => (
                     "the camera's `from` and `to` are the same point",
@@ -537,13 +523,6 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
         E::Ignored { span, key, because } => Diagnostic::warning()
             .with_message(format!("`{key}` is ignored by a {because} camera"))
             .with_labels(vec![primary(*span)]),
-    }
-}
-
-fn show_value(value: f64, allowed: &Allowed) -> String {
-    match allowed {
-        Allowed::Open { degrees: true, .. } => format!("{} degrees", value.to_degrees()),
-        _ => format!("{value}"),
     }
 }
 

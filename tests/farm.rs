@@ -311,23 +311,24 @@ fn task_states(job: &str) -> BTreeMap<u32, String> {
         .collect()
 }
 
-/// Waits, at most [`JOB_LIMIT`], until no task of `job` is pending or
-/// running; their states.
+/// Waits, at most [`JOB_LIMIT`], until squeue lists no task of `job`
+/// (pending tasks are one record there and in scontrol, `2-3`); then
+/// their states.
 fn wait_for(job: &str) -> BTreeMap<u32, String> {
     let start = Instant::now();
     loop {
-        let states = task_states(job);
-        let busy = states.values().any(|state| {
-            ["PENDING", "RUNNING", "CONFIGURING", "COMPLETING"]
-                .iter()
-                .any(|s| state.starts_with(s))
-        });
-        if !busy && !states.is_empty() {
-            return states;
+        let queued = Command::new("squeue")
+            .args(["-h", "-r", "-j", job, "-o", "%i %T"])
+            .output()
+            .unwrap();
+        succeeded(&queued, "squeue");
+        if queued.stdout.is_empty() {
+            return task_states(job);
         }
         assert!(
             start.elapsed() < JOB_LIMIT,
-            "job {job} is not done after {JOB_LIMIT:?}: {states:?}"
+            "job {job} is not done after {JOB_LIMIT:?}: {}",
+            text(&queued.stdout)
         );
         std::thread::sleep(Duration::from_millis(250));
     }

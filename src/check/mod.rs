@@ -33,9 +33,9 @@ pub use error::{Allowed, Arity, CameraDefect, CheckError, FileKind, Unreadable};
 pub use eval::{is_builtin, PLANE_NAMES};
 pub use load::{read_source, MAX_FILE_BYTES, MAX_SOURCE_BYTES};
 pub use problem::Problem;
-pub use scene::{MAX_IMAGE_SIDE, MAX_RETINA, MAX_SAMPLES, MAX_TREE_DEPTH};
 pub use value::Type;
 
+use crate::ir::LookError;
 use crate::ir::{self, ParamId, Scene};
 use crate::source::Sources;
 use crate::span::Span;
@@ -336,10 +336,10 @@ impl<'a> Checker<'a> {
                 )
                 .unwrap_or(lo),
             (Some(x), None) if !x.is_finite() => {
-                self.errors.push(CheckError::NotFinite {
+                self.errors.push(CheckError::Rule(LookError::NotFinite {
                     span: default.span,
                     what: "a param's default",
-                });
+                }));
                 0.0
             }
             (Some(x), None) => x,

@@ -20,6 +20,7 @@ mod expr;
 mod infix;
 mod look;
 mod print;
+pub mod settings;
 
 pub use expr::{
     max, min, Axis, BinaryOp, Context, Node, NodeId, ParamId, UnaryOp, MAX_EXPONENT,
@@ -201,6 +202,13 @@ impl Roots {
             Roots::Certified => "certified",
         }
     }
+
+    /// The mode a word of [`settings::ROOTS`] names.
+    pub fn from_word(word: &str) -> Option<Roots> {
+        [Roots::Sampled, Roots::Certified]
+            .into_iter()
+            .find(|mode| mode.word() == word)
+    }
 }
 
 /// What the picture shows (`render { view = ... }`, `--view`;
@@ -225,6 +233,13 @@ impl ViewMode {
             ViewMode::Volume => "volume",
         }
     }
+
+    /// The view a word of [`settings::VIEW`] names.
+    pub fn from_word(word: &str) -> Option<ViewMode> {
+        [ViewMode::Slice, ViewMode::Volume]
+            .into_iter()
+            .find(|view| view.word() == word)
+    }
 }
 
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -243,6 +258,8 @@ pub struct RenderSettings {
     /// `None` when the scene says `off`.
     pub silhouette: Option<Color>,
     pub boundary: Option<Color>,
+    /// Stops: the picture's linear colours are scaled by 2^exposure.
+    pub exposure: f64,
 }
 
 impl Default for Material {

@@ -44,6 +44,7 @@ use crate::render::output::{check_writable, is_stdout, OutputError, Outputs};
 use crate::render::{Backend, BuildProgress, Engine, Overrides, TreeScope};
 
 use super::animate::{self, AnimateArgs};
+use super::farm;
 use super::params::param_values;
 use super::{invalid_shader, EXIT_INTERNAL, EXIT_USAGE};
 
@@ -120,6 +121,17 @@ pub struct RenderArgs {
     /// Report the tree, the counts and the times on standard error.
     #[arg(short, long)]
     pub verbose: bool,
+    /// Render only this rectangle of the picture, X,Y,W,H in pixels from
+    /// the top-left corner: one part of a still for a render farm, byte for
+    /// byte the whole render's pixels there (join the parts with `imp4
+    /// join`). With --skip-existing, an existing part is left as it is.
+    #[arg(
+        long,
+        value_name = "X,Y,W,H",
+        allow_hyphen_values = true,
+        help_heading = "Render farm"
+    )]
+    pub region: Option<String>,
     #[command(flatten)]
     pub animation: AnimateArgs,
 }
@@ -152,6 +164,7 @@ impl RenderArgs {
             ("--volume-rgba", self.volume_rgba.is_some()),
             ("--backend", self.backend.is_some()),
             ("-v", self.verbose),
+            ("--region", self.region.is_some()),
             ("--animate", !self.animation.animate.is_empty()),
             ("--frames", self.animation.frames.is_some()),
             ("--cyclic", self.animation.cyclic),
@@ -175,7 +188,8 @@ pub fn render_command(
     sources: &Sources,
     scene_path: &Path,
 ) -> u8 {
-    let result = if args.animation.is_set() {
+    // A region is a still's part, which --skip-existing may leave as it is.
+    let result = if args.animation.is_set() && args.region.is_none() {
         animate::run(args, scene, sources)
     } else {
         run(args, scene, sources, scene_path)
@@ -271,6 +285,13 @@ fn run(
         .clone()
         .unwrap_or_else(|| default_output(scene_path));
     let formats = check_outputs(args, &output)?;
+    let mut part = farm::Part::from_flags(args, &overrides.settings(&scene.render), volume)?;
+    if part
+        .as_mut()
+        .is_some_and(|part| part.skipped(args, &output))
+    {
+        return Ok(());
+    }
 
     let start = Instant::now();
     let bar = progress_bar("building the 16-trees");
@@ -318,9 +339,11 @@ fn run(
             bar.set_position(step.done);
         }
     };
-    let picture = engine
-        .render(&camera, width, height, &show(volume))
-        .map_err(failure)?;
+    let picture = match &part {
+        Some(part) => engine.render_view(part.view(&camera), &show(false)),
+        None => engine.render(&camera, width, height, &show(volume)),
+    }
+    .map_err(failure)?;
     // Before a slice view's retina is cast for --volume, which has counts
     // and times of its own.
     let report = args
@@ -345,13 +368,17 @@ fn run(
     }
 
     let (image, depth) = formats;
-    outputs.write(&output, |out| image.write(out, &picture))?;
+    let text = part.as_ref().map(farm::Part::text).unwrap_or_default();
+    outputs.write(&output, |out| image.write(out, &picture, &text))?;
     if let (Some(path), Some(depth)) = (&args.depth, depth) {
         outputs.write(path, |out| depth.write(out, &picture))?;
     }
     outputs.commit()?;
     if args.verbose {
         eprintln!("{:.3?} in all", start.elapsed());
+    }
+    if let Some(part) = &mut part {
+        part.done(engine.render_time(), start.elapsed());
     }
     Ok(())
 }

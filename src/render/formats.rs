@@ -16,9 +16,9 @@
 use std::io::{self, Seek, Write};
 use std::path::Path;
 
-use super::image::{write_pfm, write_png};
-use super::output::is_stream;
+use super::image::{write_pfm, write_png_tagged};
 use super::openexr;
+use super::output::is_stream;
 use super::rules::Picture;
 
 /// How a picture is written.
@@ -50,10 +50,16 @@ impl ImageFormat {
         }
     }
 
-    /// Encodes `picture` into `out`, a file at its start.
-    pub fn write(self, out: impl Write + Seek, picture: &Picture) -> io::Result<()> {
+    /// Encodes `picture` into `out`, a file at its start; a PNG carries
+    /// `text` as tEXt chunks (a farm part's place), an EXR none.
+    pub fn write(
+        self,
+        out: impl Write + Seek,
+        picture: &Picture,
+        text: &[(&str, String)],
+    ) -> io::Result<()> {
         match self {
-            ImageFormat::Png => write_png(out, picture),
+            ImageFormat::Png => write_png_tagged(out, picture, text),
             ImageFormat::Exr => openexr::write_color(out, picture),
         }
     }

@@ -12,7 +12,8 @@
 //!
 //! The rules both backends follow are in [`rules`]; the CPU side of a
 //! scene (its fields, params and trees) in [`renderer`]; the background
-//! tree builds in [`builds`].
+//! tree builds in [`builds`]; a still's parts (`--region`) and their
+//! join in [`parts`].
 
 mod builds;
 pub mod camera;
@@ -27,6 +28,7 @@ pub mod nrrd;
 pub mod openexr;
 pub mod output;
 pub mod overrides;
+pub mod parts;
 pub mod prepared;
 pub mod renderer;
 pub mod roots;
@@ -34,7 +36,7 @@ pub mod rules;
 pub mod volume;
 
 pub use builds::BuildProgress;
-pub use camera::{Frame, Ray, View};
+pub use camera::{Frame, Ray, Region, View};
 pub use engine::{Backend, Engine};
 pub use error::{EngineError, GpuError};
 pub use overrides::{Overrides, TreeScope};

@@ -254,10 +254,11 @@ impl Renderer {
         self.follow_view();
     }
 
-    /// The size of the image last cast: a slice view's picture, or a
-    /// retina of side N as N x N^2.
+    /// The size of the image last cast: a slice view's picture (its
+    /// region's, for part of one), or a retina of side N as N x N^2.
     pub fn size(&self) -> (u32, u32) {
-        (self.prepared.view.width, self.prepared.view.height)
+        let region = self.prepared.view.region();
+        (region.width, region.height)
     }
 
     /// The size of the pictures the settings ask for, in either view.

@@ -113,7 +113,7 @@ impl Writer {
         let written = match self {
             Writer::Sequence(pattern, format) => {
                 return files
-                    .write(&pattern.path(k), |out| format.write(out, picture))
+                    .write(&pattern.path(k), |out| format.write(out, picture, &[]))
                     .map_err(FrameError::File)
             }
             Writer::Gif {

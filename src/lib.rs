@@ -15,6 +15,8 @@
 //! - [`render`]: the camera, ray casting and Phong shading in R^4, on the CPU
 //!   ([`render::cpu`], the reference) or the GPU ([`render::gpu`], wgpu); PNG
 //!   and PFM output.
+//! - [`mesh`]: the slice as a watertight triangle mesh (dual contouring on
+//!   an octree refined by intervals) and its STL, OBJ, PLY and GLB files.
 //! - [`source`]: the file store the spans point into, below the checker and the diagnostics.
 //! - [`diagnostics`]: every phase's errors, worded and rendered in one place.
 //! - [`stdlib`]: the `.imp4` libraries embedded in the binary.
@@ -32,8 +34,8 @@
 //! # Features
 //!
 //! - `render` (default): [`render`] and [`codegen::wgsl`], the CPU and GPU
-//!   renderers, the generated WGSL and its validation, PNG and PFM output.
-//!   It pulls in wgpu, naga and png.
+//!   renderers, the generated WGSL and its validation, PNG and PFM output,
+//!   and [`mesh`]. It pulls in wgpu, naga, png, stl_io, ply-rs-bw and gltf-json.
 //! - `cli` (default, with `render`): [`cli`] and [`view`], the `imp4` and
 //!   `imp4c` commands, animations and the viewer. It pulls in clap,
 //!   indicatif, gif, egui, winit and notify.
@@ -73,6 +75,8 @@ pub mod diagnostics;
 pub mod eval;
 pub mod interval;
 pub mod ir;
+#[cfg(feature = "render")]
+pub mod mesh;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod source;

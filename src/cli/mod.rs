@@ -13,6 +13,7 @@ mod compile;
 mod completions;
 mod eval;
 mod info;
+mod mesh;
 mod params;
 mod render;
 mod view;

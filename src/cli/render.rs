@@ -120,6 +120,14 @@ pub struct RenderArgs {
     pub verbose: bool,
     #[command(flatten)]
     pub animation: AnimateArgs,
+    /// Write the slice as a mesh, its solid capped by the domain: OUT.stl,
+    /// .obj (and .mtl), .ply or .glb (docs/mesh.md); a picture too only
+    /// with -o. With --animate, a pattern (out/slice-%04d.glb).
+    #[arg(long, value_name = "OUT.EXT", help_heading = "Mesh")]
+    pub mesh: Option<PathBuf>,
+    /// The mesh's octree depth, 1 to 10: 2^N cells a side [default: 7].
+    #[arg(long, value_name = "N", help_heading = "Mesh")]
+    pub mesh_depth: Option<u32>,
 }
 
 impl RenderArgs {
@@ -155,6 +163,8 @@ impl RenderArgs {
             ("--frame-range", self.animation.frame_range.is_some()),
             ("--fps", self.animation.fps.is_some()),
             ("--skip-existing", self.animation.skip_existing),
+            ("--mesh", self.mesh.is_some()),
+            ("--mesh-depth", self.mesh_depth.is_some()),
         ];
         flags
             .into_iter()
@@ -172,8 +182,16 @@ pub fn render_command(
     sources: &Sources,
     scene_path: &Path,
 ) -> u8 {
+    if args.mesh_depth.is_some() && args.mesh.is_none() {
+        eprintln!("error: --mesh-depth needs --mesh OUT.EXT");
+        return EXIT_USAGE;
+    }
     let result = if args.animation.is_set() {
         animate::run(args, scene, sources)
+    } else if let Some(mesh) = &args.mesh {
+        super::mesh::run(args, scene, sources, mesh, || {
+            run(args, scene, sources, scene_path)
+        })
     } else {
         run(args, scene, sources, scene_path)
     };

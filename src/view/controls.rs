@@ -14,6 +14,8 @@ use crate::ir::ViewMode;
 pub enum Action {
     Input(Input),
     Save,
+    /// Export the slice as a mesh (`STEM-view-NNN.glb`).
+    ExportMesh,
     Quit,
 }
 
@@ -28,6 +30,7 @@ pub fn key_action(key: Key, modifiers: Modifiers) -> Option<Action> {
         Key::PageUp => Action::Input(Input::Hyperplane { steps: 1.0 }),
         Key::PageDown => Action::Input(Input::Hyperplane { steps: -1.0 }),
         Key::F12 => Action::Save,
+        Key::M => Action::ExportMesh,
         Key::V => Action::Input(Input::ToggleView),
         _ => return None,
     })
@@ -91,6 +94,7 @@ mod tests {
         assert_eq!(key_action(Key::Escape, none), Some(Action::Quit));
         assert_eq!(key_action(Key::Q, none), Some(Action::Quit));
         assert_eq!(key_action(Key::F12, none), Some(Action::Save));
+        assert_eq!(key_action(Key::M, none), Some(Action::ExportMesh));
         for key in [Key::R, Key::Home] {
             assert_eq!(key_action(key, none), Some(Action::Input(Input::Reset)));
         }

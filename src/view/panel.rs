@@ -189,6 +189,11 @@ fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
     if ui.button("Save view (F12)").clicked() {
         actions.push(Action::Save);
     }
+    let exporting = session.exporting();
+    let label = if exporting { "Exporting mesh…" } else { "Export mesh (M)" };
+    if ui.add_enabled(!exporting, egui::Button::new(label)).clicked() {
+        actions.push(Action::ExportMesh);
+    }
     for message in status.messages.iter().rev().take(4) {
         ui.small(message);
     }

@@ -30,7 +30,8 @@
 //!   cannot be defined twice: that is a [`SaveError`], as is any value the
 //!   checker would refuse. Nothing is written then.
 //! - NNN is the first number from 001 (three digits at least) for which
-//!   neither file exists. The `.imp4` name is claimed with create-new
+//!   neither file exists, nor the `.glb` of an exported mesh
+//!   ([`super::export`]), which shares the numbering. The `.imp4` name is claimed with create-new
 //!   semantics before anything is written, so two viewers saving at once
 //!   take different numbers; the PNG is written next and the scene text
 //!   last (each through a temporary file renamed into place), so a
@@ -189,22 +190,28 @@ pub fn save_view(
 fn claim(scene_path: &Path) -> io::Result<(PathBuf, PathBuf)> {
     loop {
         let (png, imp4) = next_free_paths(scene_path)?;
-        match OpenOptions::new().write(true).create_new(true).open(&imp4) {
-            Ok(_) => return Ok((png, imp4)),
-            Err(error) if error.kind() == io::ErrorKind::AlreadyExists => continue,
-            Err(error) => return Err(error),
+        if claim_new(&imp4)? {
+            return Ok((png, imp4));
         }
     }
 }
 
 /// The PNG and `.imp4` paths of the first number for which neither
-/// exists (as any kind of entry, a dangling link included). Nothing is
-/// claimed: [`save_view`] does that.
+/// exists, nor its mesh's `.glb` (as any kind of entry, a dangling link
+/// included). Nothing is claimed: [`save_view`] does that.
 pub fn next_free_paths(scene_path: &Path) -> io::Result<(PathBuf, PathBuf)> {
+    let number = next_free_number(scene_path)?;
+    view_paths(scene_path, number)
+}
+
+/// The first number for which none of the view's PNG, `.imp4` and `.glb`
+/// exists.
+pub fn next_free_number(scene_path: &Path) -> io::Result<u32> {
     for number in 1..=u32::MAX {
         let (png, imp4) = view_paths(scene_path, number)?;
-        if !taken(&png)? && !taken(&imp4)? {
-            return Ok((png, imp4));
+        let glb = view_file(scene_path, number, "glb")?;
+        if !taken(&png)? && !taken(&imp4)? && !taken(&glb)? {
+            return Ok(number);
         }
     }
     Err(io::Error::other("every view number is taken"))
@@ -214,6 +221,14 @@ pub fn next_free_paths(scene_path: &Path) -> io::Result<(PathBuf, PathBuf)> {
 /// `scene_path`, STEM its file name without the extension, NNN `number`
 /// with at least three digits.
 pub fn view_paths(scene_path: &Path, number: u32) -> io::Result<(PathBuf, PathBuf)> {
+    Ok((
+        view_file(scene_path, number, "png")?,
+        view_file(scene_path, number, "imp4")?,
+    ))
+}
+
+/// `STEM-view-NNN.EXTENSION` in the folder of `scene_path`.
+pub fn view_file(scene_path: &Path, number: u32, extension: &str) -> io::Result<PathBuf> {
     let stem = scene_path.file_stem().ok_or_else(|| {
         io::Error::new(
             io::ErrorKind::InvalidInput,
@@ -221,12 +236,18 @@ pub fn view_paths(scene_path: &Path, number: u32) -> io::Result<(PathBuf, PathBu
         )
     })?;
     let folder = scene_path.parent().unwrap_or(Path::new(""));
-    let named = |extension: &str| {
-        let mut name = stem.to_os_string();
-        name.push(format!("-view-{number:03}.{extension}"));
-        folder.join(name)
-    };
-    Ok((named("png"), named("imp4")))
+    let mut name = stem.to_os_string();
+    name.push(format!("-view-{number:03}.{extension}"));
+    Ok(folder.join(name))
+}
+
+/// Claims `path` by creating it empty: `false` if it exists already.
+pub fn claim_new(path: &Path) -> io::Result<bool> {
+    match OpenOptions::new().write(true).create_new(true).open(path) {
+        Ok(_) => Ok(true),
+        Err(error) if error.kind() == io::ErrorKind::AlreadyExists => Ok(false),
+        Err(error) => Err(error),
+    }
 }
 
 fn taken(path: &Path) -> io::Result<bool> {

@@ -18,7 +18,10 @@
 //!   picture size; quiet, the full side and size.
 //! - A reload that fails keeps the last good scene and picture, shows the
 //!   diagnostics as `imp4 check` words them and prints them on stderr.
-//! - Standard output carries only the `saved PNG_PATH IMP4_PATH` lines.
+//! - Standard output carries only the `saved PNG_PATH IMP4_PATH` lines,
+//!   and the `saved MESH_PATH` lines of exported meshes, which are made
+//!   on a thread of their own ([`super::export`]) so that the picture
+//!   keeps answering meanwhile; one export at a time.
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -26,6 +29,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::controls::Action;
+use super::export::MeshExport;
 use super::save::{save_view, SavedMode, SavedView};
 use super::state::{DragKind, Input, ViewState};
 use super::worker::{Quality, RenderJob, Reply, Request, Worker};
@@ -187,6 +191,8 @@ pub struct Session {
     last_cast_input: Option<Instant>,
     costs: Costs,
     saving: bool,
+    /// The export under way: its result comes back here.
+    export: Option<std::sync::mpsc::Receiver<Result<PathBuf, String>>>,
     pub quit: bool,
     /// The files the last check read, to watch.
     watched: Vec<PathBuf>,
@@ -244,6 +250,7 @@ impl Session {
             last_cast_input: None,
             costs: Costs::default(),
             saving: false,
+            export: None,
             quit: false,
         };
         session.send_scene();
@@ -364,6 +371,7 @@ impl Session {
                 self.state.apply(input);
             }
             Action::Save => self.save(area),
+            Action::ExportMesh => self.export_mesh(),
             Action::Quit => self.quit = true,
         }
     }
@@ -503,6 +511,62 @@ impl Session {
     fn take_replies(&mut self) {
         while let Some(reply) = self.worker.try_recv() {
             self.take(reply);
+        }
+        let exported = self.export.as_ref().map(|r| r.try_recv());
+        match exported {
+            Some(Ok(result)) => {
+                self.export = None;
+                self.report_saved(result);
+            }
+            Some(Err(std::sync::mpsc::TryRecvError::Disconnected)) => self.export = None,
+            _ => {}
+        }
+    }
+
+    /// Whether a mesh export is under way.
+    pub fn exporting(&self) -> bool {
+        self.export.is_some()
+    }
+
+    /// Exports the slice the picture shows, on a thread of its own.
+    fn export_mesh(&mut self) {
+        if self.export.is_some() {
+            return;
+        }
+        let export = MeshExport::new(
+            &self.path,
+            Arc::clone(&self.scene),
+            self.state.param_values(),
+            self.state.camera(),
+        );
+        let (send, receive) = std::sync::mpsc::channel();
+        match export {
+            Ok(export) => {
+                std::thread::spawn(move || {
+                    let _ = send.send(export.write());
+                });
+                self.export = Some(receive);
+            }
+            Err(error) => self.report_saved(Err(error)),
+        }
+    }
+
+    /// Prints `saved PATH` on stdout (or the error on stderr) and shows it.
+    fn report_saved(&mut self, result: Result<PathBuf, String>) {
+        match result {
+            Ok(path) => {
+                let mut stdout = std::io::stdout().lock();
+                let _ = writeln!(stdout, "saved {}", path.display());
+                let _ = stdout.flush();
+                self.status
+                    .messages
+                    .push(format!("saved {}", path.display()));
+            }
+            Err(error) => {
+                let message = format!("error: {error}");
+                eprintln!("{message}");
+                self.status.messages.push(message);
+            }
         }
     }
 

@@ -19,6 +19,8 @@
 //!   changes.
 //! - Every file is written atomically ([`output`]), so `--skip-existing`
 //!   can trust that a frame file that exists is whole.
+//! - `--mesh PATTERN` writes frame k's slice as a mesh too
+//!   ([`super::mesh`]); with no `-o`, the meshes are all it writes.
 
 mod output;
 mod pattern;
@@ -30,6 +32,7 @@ use clap::Args;
 use output::MAX_GIF_FPS;
 use pattern::{Output, Pattern};
 
+use super::mesh::MeshPlan;
 use super::params::{param_values, parse_number};
 use super::render::{
     failure, look_failure, overrides, print_notes, progress_bar, save, Failure, RenderArgs,
@@ -104,8 +107,10 @@ struct Plan {
     /// The frames this run renders, inclusive.
     first: u64,
     last: u64,
-    output: Output,
+    /// `None` when only meshes are asked for.
+    output: Option<Output>,
     depth: Option<Pattern>,
+    mesh: Option<(Pattern, MeshPlan)>,
     fps: f64,
     skip_existing: bool,
 }
@@ -140,18 +145,34 @@ impl Plan {
             Some(range) => frame_range(range, frames)?,
             None => (0, frames - 1),
         };
-        let text = render.output.as_ref().ok_or(
-            "--animate needs -o PATTERN: out/frame-%04d.png, out.gif, out.mp4 or out.webm",
-        )?;
-        let output = Output::parse(&text.to_string_lossy())?;
+        let output = match (&render.output, &render.mesh) {
+            (Some(text), _) => Some(Output::parse(&text.to_string_lossy())?),
+            (None, Some(_)) => None,
+            (None, None) => {
+                return Err("--animate needs -o PATTERN: out/frame-%04d.png, out.gif, out.mp4 \
+                     or out.webm, or --mesh PATTERN"
+                    .to_string())
+            }
+        };
+        let mesh = match &render.mesh {
+            Some(text) => {
+                let text = text.to_string_lossy();
+                let pattern = Pattern::parse(&text)?.ok_or_else(|| {
+                    format!("--mesh {text}: with --animate, a pattern with a frame number, such as out/slice-%04d.glb")
+                })?;
+                let plan = MeshPlan::new(render, scene, &pattern.path(0))?;
+                Some((pattern, plan))
+            }
+            None => None,
+        };
         let depth = match &render.depth {
             Some(text) => Some(pattern::depth_pattern(&text.to_string_lossy())?),
             None => None,
         };
         let one_file = match &output {
-            Output::Sequence(_) => None,
-            Output::Gif(_) => Some("a GIF"),
-            Output::Video { .. } => Some("a video"),
+            Some(Output::Sequence(_)) | None => None,
+            Some(Output::Gif(_)) => Some("a GIF"),
+            Some(Output::Video { .. }) => Some("a video"),
         };
         if let Some(file) = one_file {
             if args.frame_range.is_some() {
@@ -167,14 +188,14 @@ impl Plan {
             }
         }
         let max_fps = match output {
-            Output::Sequence(_) if args.fps.is_some() => {
+            Some(Output::Sequence(_)) | None if args.fps.is_some() => {
                 return Err(
                     "--fps: an image sequence has no frame rate; give it to ffmpeg when \
                      assembling the frames"
                         .to_string(),
                 )
             }
-            Output::Gif(_) => MAX_GIF_FPS,
+            Some(Output::Gif(_)) => MAX_GIF_FPS,
             _ => MAX_FPS,
         };
         let fps = args.fps.unwrap_or(30.0);
@@ -198,6 +219,7 @@ impl Plan {
             last,
             output,
             depth,
+            mesh,
             fps,
             skip_existing: args.skip_existing,
         })
@@ -215,11 +237,22 @@ impl Plan {
     /// The files frame `k` writes, when they are one a frame.
     fn frame_files(&self, k: u64) -> Vec<std::path::PathBuf> {
         let mut files = Vec::new();
-        if let Output::Sequence(pattern) = &self.output {
+        if let Some(Output::Sequence(pattern)) = &self.output {
             files.push(pattern.path(k));
         }
         files.extend(self.depth.iter().map(|depth| depth.path(k)));
+        if let Some((pattern, plan)) = &self.mesh {
+            files.extend(plan.format.files(&pattern.path(k)));
+        }
         files
+    }
+
+    /// Writes frame `k`'s mesh, if meshes are asked for.
+    fn mesh(&self, scene: &Scene, k: u64, verbose: bool) -> Result<(), Failure> {
+        if let Some((pattern, plan)) = &self.mesh {
+            plan.write(scene, &self.params(k), &pattern.path(k), verbose)?;
+        }
+        Ok(())
     }
 }
 
@@ -335,15 +368,25 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
         eprintln!("note: every frame's files exist already (--skip-existing)");
         return Ok(());
     };
-    if matches!(plan.output, Output::Video { .. }) {
+    let Some(output) = &plan.output else {
+        let bar = progress_bar("meshes");
+        bar.set_length(todo.len() as u64);
+        for &k in &todo {
+            bar.suspend(|| plan.mesh(scene, k, args.verbose))?;
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        return Ok(());
+    };
+    if matches!(output, Output::Video { .. }) {
         super::ignore_sigpipe();
     }
     let mut engine =
         Engine::new(scene, plan.params(first), overrides, args.backend()).map_err(failure)?;
     print_notes(&mut engine);
     let (width, height) = engine.renderer().picture_size();
-    let mut writer = output::Writer::start(&plan.output, width, height, plan.fps)
-        .map_err(|e| format!("cannot write {}: {e}", output_name(&plan)))?;
+    let mut writer = output::Writer::start(output, width, height, plan.fps)
+        .map_err(|e| format!("cannot write {}: {e}", output_name(output)))?;
     let bar = progress_bar("frames");
     bar.set_length(todo.len() as u64);
     for &k in &todo {
@@ -360,11 +403,12 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
         print_notes(&mut engine);
         writer
             .frame(k, &picture)
-            .map_err(|e| format!("cannot write frame {k} of {}: {e}", output_name(&plan)))?;
+            .map_err(|e| format!("cannot write frame {k} of {}: {e}", output_name(output)))?;
         if let Some(depth) = &plan.depth {
             let path = depth.path(k);
             save(&path, |out| write_pfm(out, &picture))?;
         }
+        bar.suspend(|| plan.mesh(scene, k, args.verbose))?;
         bar.inc(1);
         if args.verbose {
             bar.suspend(|| {
@@ -381,7 +425,7 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
     bar.finish_and_clear();
     writer
         .finish()
-        .map_err(|e| format!("cannot write {}: {e}", output_name(&plan)))?;
+        .map_err(|e| format!("cannot write {}: {e}", output_name(output)))?;
     if args.verbose {
         eprintln!("{} frames in {:.3?}", todo.len(), start.elapsed());
     }
@@ -393,9 +437,9 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
 fn prepare_outputs(plan: &Plan) -> Result<(), Failure> {
     let mut files = plan.frame_files(plan.first);
     match &plan.output {
-        Output::Sequence(_) => {}
-        Output::Gif(path) => files.push(path.clone()),
-        Output::Video { path, .. } => {
+        Some(Output::Sequence(_)) | None => {}
+        Some(Output::Gif(path)) => files.push(path.clone()),
+        Some(Output::Video { path, .. }) => {
             if !output::ffmpeg_available() {
                 return Err(Failure::from(format!(
                     "-o {}: writing a video needs ffmpeg on PATH, and it is not there; \
@@ -418,8 +462,8 @@ fn prepare_outputs(plan: &Plan) -> Result<(), Failure> {
 }
 
 /// The output's name, as messages say it.
-fn output_name(plan: &Plan) -> String {
-    match &plan.output {
+fn output_name(output: &Output) -> String {
+    match output {
         Output::Sequence(pattern) => format!("{}", pattern.path(0).display()),
         Output::Gif(path) | Output::Video { path, .. } => format!("{}", path.display()),
     }

@@ -47,7 +47,10 @@ fn main() {
         }
     }
     let folder = tempfile::tempdir().unwrap();
-    println!("| depth | cells | triangles | vertices | time | vs depth {} | STL | GLB |", depths[0]);
+    println!(
+        "| depth | cells | triangles | vertices | time | vs depth {} | STL | GLB |",
+        depths[0]
+    );
     println!("|---|---|---|---|---|---|---|---|");
     let first = common::median(times[0].clone());
     for ((&depth, times), made) in depths.iter().zip(times).zip(meshes) {

@@ -394,8 +394,7 @@ fn cell_patches(
     crossings: &[(DVec3, DVec3)],
     cell: [u32; 3],
 ) -> Vec<Patch> {
-    let outside: [bool; 8] =
-        std::array::from_fn(|c| !inside(values[&key(corner_of(cell, c))]));
+    let outside: [bool; 8] = std::array::from_fn(|c| !inside(values[&key(corner_of(cell, c))]));
     // next[e]: the crossing after crossing e (by grid edge key) along the
     // cell's cycles.
     let mut next: Vec<(u64, u64)> = Vec::with_capacity(12);
@@ -531,7 +530,9 @@ fn flip_features(geometry: &mut Geometry, feature: &[bool]) {
         let (new1, new2) = ([c1, a, c2], [c2, b, c1]);
         let n = |t| triangle_normal(geometry, t);
         let (n_old1, n_old2, n_new1, n_new2) = (n(old1), n(old2), n(new1), n(new2));
-        if !(n_new1.dot(n_old1) > 0.0 && n_new2.dot(n_old2) > 0.0) {
+        // Each new triangle faces the way the surface does at its crossing.
+        let (na, nb) = (geometry.normals[a as usize], geometry.normals[b as usize]);
+        if !(n_new1.dot(na) > 0.0 && n_new2.dot(nb) > 0.0) {
             continue;
         }
         let fit = |t1: DVec3, t2: DVec3| {

@@ -55,7 +55,11 @@ impl Embedding {
     /// The slice's coordinates of a point of the hyperplane.
     fn coordinates(&self, q: DVec4) -> DVec3 {
         let d = q - self.origin;
-        DVec3::new(self.axes[0].dot(d), self.axes[1].dot(d), self.axes[2].dot(d))
+        DVec3::new(
+            self.axes[0].dot(d),
+            self.axes[1].dot(d),
+            self.axes[2].dot(d),
+        )
     }
 }
 
@@ -75,7 +79,10 @@ impl SliceField {
         let f = compose(field, &mut context, &q);
         let mut outside = None;
         for (a, &qa) in q.iter().enumerate() {
-            let (lo, hi) = (context.constant(domain.lo[a]), context.constant(domain.hi[a]));
+            let (lo, hi) = (
+                context.constant(domain.lo[a]),
+                context.constant(domain.hi[a]),
+            );
             let below = context.sub(lo, qa);
             let above = context.sub(qa, hi);
             let wall = context.binary(BinaryOp::Max, below, above);

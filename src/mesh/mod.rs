@@ -92,11 +92,17 @@ pub struct SliceMesh {
 
 impl SliceMesh {
     pub fn triangles(&self) -> usize {
-        self.surfaces.iter().map(|s| s.geometry.triangles.len()).sum()
+        self.surfaces
+            .iter()
+            .map(|s| s.geometry.triangles.len())
+            .sum()
     }
 
     pub fn vertices(&self) -> usize {
-        self.surfaces.iter().map(|s| s.geometry.positions.len()).sum()
+        self.surfaces
+            .iter()
+            .map(|s| s.geometry.positions.len())
+            .sum()
     }
 
     pub fn is_empty(&self) -> bool {
@@ -139,25 +145,26 @@ pub fn slice_mesh(
         .map(|(i, surface)| {
             let start = Instant::now();
             let embedding = Embedding::new(&look.rotations[i], &frame, look.camera.to);
-            let (geometry, mut stats) = match slice_bounds(&surface.domain, &embedding) {
-                None => (Geometry::default(), MeshStats::default()),
-                Some(bounds) => {
-                    let field = SliceField::new(&surface.field, &surface.domain, &embedding);
-                    let grid = grid(bounds, options.depth);
-                    let leaves = octree::refine(&field, &grid, params, options.certified)
-                        .map_err(|_| MeshError::TooManyCells {
-                            surface: surface.name.clone(),
-                            depth: options.depth,
-                        })?;
-                    let stats = MeshStats {
-                        cells: leaves.cells.len(),
-                        ambiguous: leaves.ambiguous,
-                        cell_size: grid.step,
-                        time: Duration::ZERO,
-                    };
-                    (contour::contour(&field, &grid, params, leaves.cells), stats)
-                }
-            };
+            let (geometry, mut stats) =
+                match slice_bounds(&surface.domain, &embedding) {
+                    None => (Geometry::default(), MeshStats::default()),
+                    Some(bounds) => {
+                        let field = SliceField::new(&surface.field, &surface.domain, &embedding);
+                        let grid = grid(bounds, options.depth);
+                        let leaves = octree::refine(&field, &grid, params, options.certified)
+                            .map_err(|_| MeshError::TooManyCells {
+                                surface: surface.name.clone(),
+                                depth: options.depth,
+                            })?;
+                        let stats = MeshStats {
+                            cells: leaves.cells.len(),
+                            ambiguous: leaves.ambiguous,
+                            cell_size: grid.step,
+                            time: Duration::ZERO,
+                        };
+                        (contour::contour(&field, &grid, params, leaves.cells), stats)
+                    }
+                };
             stats.time = start.elapsed();
             Ok(SurfaceMesh {
                 name: surface.name.clone(),

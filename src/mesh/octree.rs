@@ -101,8 +101,11 @@ impl Refiner<'_> {
     fn enclosure(&self, work: &mut Work, tape: &Tape, level: u32, index: [u32; 3]) -> Interval {
         let (lo, hi) = cell_box(self.grid, level, index);
         let vars = [0, 1, 2].map(|a| Interval::new(lo[a], hi[a]));
-        work.intervals
-            .eval(tape, [vars[0], vars[1], vars[2], Interval::point(0.0)], self.params)[0]
+        work.intervals.eval(
+            tape,
+            [vars[0], vars[1], vars[2], Interval::point(0.0)],
+            self.params,
+        )[0]
     }
 
     /// The kept leaves below cell `index` of `level`, into `out`.

@@ -82,12 +82,12 @@ struct Qef {
 impl Qef {
     fn new(points: &[DVec3], normals: &[DVec3]) -> Qef {
         let mass = points.iter().sum::<DVec3>() / points.len().max(1) as f64;
-    let mut ata = DMat3::ZERO;
-    let mut atb = DVec3::ZERO;
-    for (p, n) in points.iter().zip(normals) {
-        ata += DMat3::from_cols(n.x * *n, n.y * *n, n.z * *n);
-        atb += n.dot(*p - mass) * *n;
-    }
+        let mut ata = DMat3::ZERO;
+        let mut atb = DVec3::ZERO;
+        for (p, n) in points.iter().zip(normals) {
+            ata += DMat3::from_cols(n.x * *n, n.y * *n, n.z * *n);
+            atb += n.dot(*p - mass) * *n;
+        }
         let (values, vectors) = eigen_symmetric(ata);
         let mut order = [0, 1, 2];
         order.sort_by(|&a, &b| values[b].total_cmp(&values[a]));

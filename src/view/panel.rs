@@ -190,8 +190,15 @@ fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
         actions.push(Action::Save);
     }
     let exporting = session.exporting();
-    let label = if exporting { "Exporting mesh…" } else { "Export mesh (M)" };
-    if ui.add_enabled(!exporting, egui::Button::new(label)).clicked() {
+    let label = if exporting {
+        "Exporting mesh…"
+    } else {
+        "Export mesh (M)"
+    };
+    if ui
+        .add_enabled(!exporting, egui::Button::new(label))
+        .clicked()
+    {
         actions.push(Action::ExportMesh);
     }
     for message in status.messages.iter().rev().take(4) {

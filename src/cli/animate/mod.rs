@@ -149,9 +149,11 @@ impl Plan {
             (Some(text), _) => Some(Output::parse(&text.to_string_lossy())?),
             (None, Some(_)) => None,
             (None, None) => {
-                return Err("--animate needs -o PATTERN: out/frame-%04d.png, out.gif, out.mp4 \
+                return Err(
+                    "--animate needs -o PATTERN: out/frame-%04d.png, out.gif, out.mp4 \
                      or out.webm, or --mesh PATTERN"
-                    .to_string())
+                        .to_string(),
+                )
             }
         };
         let mesh = match &render.mesh {

@@ -62,15 +62,38 @@ pub fn write(out: &mut impl Write, mesh: &SliceMesh) -> io::Result<()> {
         );
         let position_view = view(&mut root, &mut bin, buffer, positions.iter().flatten());
         let normals = geometry.normals.iter().flat_map(|n| f32s(*n));
-        let normal_view = view(&mut root, &mut bin, buffer, normals.collect::<Vec<_>>().iter());
+        let normal_view = view(
+            &mut root,
+            &mut bin,
+            buffer,
+            normals.collect::<Vec<_>>().iter(),
+        );
         let index_view = index_view(&mut root, &mut bin, buffer, &geometry.triangles);
         let count = geometry.positions.len();
-        let position = accessor(&mut root, position_view, count, json::accessor::Type::Vec3, 
-            Some((lo, hi)), json::accessor::ComponentType::F32);
-        let normal = accessor(&mut root, normal_view, count, json::accessor::Type::Vec3, None,
-            json::accessor::ComponentType::F32);
-        let indices = accessor(&mut root, index_view, 3 * geometry.triangles.len(),
-            json::accessor::Type::Scalar, None, json::accessor::ComponentType::U32);
+        let position = accessor(
+            &mut root,
+            position_view,
+            count,
+            json::accessor::Type::Vec3,
+            Some((lo, hi)),
+            json::accessor::ComponentType::F32,
+        );
+        let normal = accessor(
+            &mut root,
+            normal_view,
+            count,
+            json::accessor::Type::Vec3,
+            None,
+            json::accessor::ComponentType::F32,
+        );
+        let indices = accessor(
+            &mut root,
+            index_view,
+            3 * geometry.triangles.len(),
+            json::accessor::Type::Scalar,
+            None,
+            json::accessor::ComponentType::U32,
+        );
         let material = root.push(material(surface));
         let primitive = json::mesh::Primitive {
             attributes: BTreeMap::from([
@@ -143,7 +166,13 @@ fn view<'a>(
 ) -> json::Index<json::buffer::View> {
     let offset = bin.len();
     bin.extend(values.flat_map(|v| v.to_le_bytes()));
-    push_view(root, buffer, offset, bin.len() - offset, json::buffer::Target::ArrayBuffer)
+    push_view(
+        root,
+        buffer,
+        offset,
+        bin.len() - offset,
+        json::buffer::Target::ArrayBuffer,
+    )
 }
 
 fn index_view(

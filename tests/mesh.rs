@@ -726,3 +726,31 @@ fn an_animation_writes_one_mesh_a_frame_of_its_range() {
     let top = stl.vertices.iter().map(|v| v.0[1]).fold(f32::MIN, f32::max);
     assert!((top - 0.8).abs() < 0.02, "{top}");
 }
+
+#[test]
+fn the_viewer_s_export_numbers_its_meshes_with_the_saved_views() {
+    use imp4::view::export::MeshExport;
+    use std::sync::Arc;
+    let dir = tempfile::tempdir().unwrap();
+    let scene_path = dir.path().join("ball.imp4");
+    std::fs::copy(common::root().join("examples/hypersphere.imp4"), &scene_path).unwrap();
+    let scene = Arc::new(example("hypersphere.imp4"));
+    // A saved view took 001 already.
+    std::fs::write(dir.path().join("ball-view-001.png"), b"").unwrap();
+    let mut camera = scene.default_look().camera;
+    // The viewer's camera, not the scene's: moved along over' by 0.6, the
+    // slice is a ball of radius 0.8.
+    camera.from.z += 0.6;
+    camera.to.z += 0.6;
+    let params = scene.default_params();
+    let export = MeshExport::new(&scene_path, Arc::clone(&scene), params.clone(), camera).unwrap();
+    assert_eq!(export.look.camera, camera);
+    let first = export.write().unwrap();
+    assert_eq!(first, dir.path().join("ball-view-002.glb"));
+    let second = export.write().unwrap();
+    assert_eq!(second, dir.path().join("ball-view-003.glb"));
+    let gltf = gltf::Gltf::from_slice(&std::fs::read(&first).unwrap()).unwrap();
+    let primitive = gltf.document.meshes().next().unwrap().primitives().next().unwrap();
+    let top = primitive.bounding_box().max[1];
+    assert!((top - 0.8).abs() < 0.01, "{top}");
+}

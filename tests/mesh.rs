@@ -6,8 +6,7 @@
 
 use std::collections::HashMap;
 use std::f64::consts::PI;
-use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use glam::{DVec3, DVec4};
 use imp4::ir::Scene;
@@ -17,6 +16,8 @@ use imp4::render::image::srgb_encode;
 use imp4::render::Frame;
 
 mod common;
+
+use common::imp4c;
 
 fn example(name: &str) -> Scene {
     let path = common::root().join("examples").join(name);
@@ -465,14 +466,6 @@ fn a_mesh_is_the_same_on_every_run() {
 
 // The files, read back.
 
-fn imp4c(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_imp4c"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
 fn example_path(name: &str) -> String {
     common::root()
         .join("examples")
@@ -733,7 +726,11 @@ fn the_viewer_s_export_numbers_its_meshes_with_the_saved_views() {
     use std::sync::Arc;
     let dir = tempfile::tempdir().unwrap();
     let scene_path = dir.path().join("ball.imp4");
-    std::fs::copy(common::root().join("examples/hypersphere.imp4"), &scene_path).unwrap();
+    std::fs::copy(
+        common::root().join("examples/hypersphere.imp4"),
+        &scene_path,
+    )
+    .unwrap();
     let scene = Arc::new(example("hypersphere.imp4"));
     // A saved view took 001 already.
     std::fs::write(dir.path().join("ball-view-001.png"), b"").unwrap();
@@ -750,7 +747,14 @@ fn the_viewer_s_export_numbers_its_meshes_with_the_saved_views() {
     let second = export.write().unwrap();
     assert_eq!(second, dir.path().join("ball-view-003.glb"));
     let gltf = gltf::Gltf::from_slice(&std::fs::read(&first).unwrap()).unwrap();
-    let primitive = gltf.document.meshes().next().unwrap().primitives().next().unwrap();
+    let primitive = gltf
+        .document
+        .meshes()
+        .next()
+        .unwrap()
+        .primitives()
+        .next()
+        .unwrap();
     let top = primitive.bounding_box().max[1];
     assert!((top - 0.8).abs() < 0.01, "{top}");
 }

@@ -516,7 +516,7 @@ impl Session {
         match exported {
             Some(Ok(result)) => {
                 self.export = None;
-                self.report_saved(result);
+                self.report_saved(result.map(|path| (format!("saved {}", path.display()), path)));
             }
             Some(Err(std::sync::mpsc::TryRecvError::Disconnected)) => self.export = None,
             _ => {}
@@ -551,12 +551,13 @@ impl Session {
         }
     }
 
-    /// Prints `saved PATH` on stdout (or the error on stderr) and shows it.
-    fn report_saved(&mut self, result: Result<PathBuf, String>) {
+    /// Prints a save's `line` on stdout and shows `saved PATH` in the
+    /// panel, or the error on stderr and in the panel.
+    fn report_saved(&mut self, result: Result<(String, PathBuf), String>) {
         match result {
-            Ok(path) => {
+            Ok((line, path)) => {
                 let mut stdout = std::io::stdout().lock();
-                let _ = writeln!(stdout, "saved {}", path.display());
+                let _ = writeln!(stdout, "{line}");
                 let _ = stdout.flush();
                 self.status
                     .messages
@@ -612,21 +613,10 @@ impl Session {
             Reply::Trees(time) => self.status.tree_time = Some(time),
             Reply::Saved(result) => {
                 self.saving = false;
-                match result {
-                    Ok((png, scene)) => {
-                        let mut stdout = std::io::stdout().lock();
-                        let _ = writeln!(stdout, "saved {} {}", png.display(), scene.display());
-                        let _ = stdout.flush();
-                        self.status
-                            .messages
-                            .push(format!("saved {}", png.display()));
-                    }
-                    Err(error) => {
-                        let message = format!("error: {error}");
-                        eprintln!("{message}");
-                        self.status.messages.push(message);
-                    }
-                }
+                self.report_saved(result.map(|(png, scene)| {
+                    let line = format!("saved {} {}", png.display(), scene.display());
+                    (line, png)
+                }));
             }
             Reply::Failed(message) => {
                 eprintln!("{message}");

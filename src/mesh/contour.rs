@@ -483,7 +483,7 @@ fn project(probe: &mut Probe, mut p: DVec3, lo: DVec3, hi: DVec3) -> DVec3 {
     let (mut g, mut gradient) = probe.gradient(p);
     for _ in 0..PROJECTION_STEPS {
         let length2 = gradient.length_squared();
-        if g == 0.0 || !(length2 > 0.0) || !g.is_finite() {
+        if g == 0.0 || !g.is_finite() || length2.is_nan() || length2 <= 0.0 {
             break;
         }
         let q = p - g / length2 * gradient;
@@ -491,7 +491,7 @@ fn project(probe: &mut Probe, mut p: DVec3, lo: DVec3, hi: DVec3) -> DVec3 {
             break;
         }
         let (gq, gradient_q) = probe.gradient(q);
-        if !(gq.abs() < g.abs()) {
+        if gq.is_nan() || gq.abs() >= g.abs() {
             break;
         }
         (p, g, gradient) = (q, gq, gradient_q);

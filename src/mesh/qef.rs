@@ -21,12 +21,6 @@ use glam::{DMat3, DVec3};
 /// largest are treated as 0: singular values under a tenth of the largest.
 pub const TRUNCATION: f64 = 0.01;
 
-/// The QEF's minimiser nearest the mass point of `points`.
-pub fn minimiser(points: &[DVec3], normals: &[DVec3]) -> DVec3 {
-    let qef = Qef::new(points, normals);
-    qef.solution(qef.rank)
-}
-
 /// The QEF's minimiser in the box [lo, hi]: of the minimisers of the
 /// strongest 3, 2 or 1 directions, the first that the box holds, or whose
 /// set of minimisers (a line, a plane) meets it, at the point of that set
@@ -141,10 +135,10 @@ fn eigen_symmetric(m: DMat3) -> (DVec3, DMat3) {
             let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
             let c = 1.0 / (t * t + 1.0).sqrt();
             let s = t * c;
-            for k in 0..3 {
-                let (akp, akq) = (a[k][p], a[k][q]);
-                a[k][p] = c * akp - s * akq;
-                a[k][q] = s * akp + c * akq;
+            for row in &mut a {
+                let (akp, akq) = (row[p], row[q]);
+                row[p] = c * akp - s * akq;
+                row[q] = s * akp + c * akq;
             }
             for k in 0..3 {
                 let (apk, aqk) = (a[p][k], a[q][k]);
@@ -178,11 +172,30 @@ mod tests {
             corner + DVec3::new(-0.1, 0.02, 0.0),
             corner + DVec3::new(0.0, -0.1, 0.1),
         ];
-        assert!((minimiser(&points, &normals) - corner).length() < 1e-12);
+        let (lo, hi) = (DVec3::splat(-1.0), DVec3::splat(1.0));
+        assert!((minimiser_in(&points, &normals, lo, hi) - corner).length() < 1e-12);
         // Two planes: on their line x = 0.3, y = -0.2, at the mass point's z.
-        let edge = minimiser(&points[..2], &normals[..2]);
+        let edge = minimiser_in(&points[..2], &normals[..2], lo, hi);
         assert!((edge.x - corner.x).abs() < 1e-12 && (edge.y - corner.y).abs() < 1e-12);
         assert!((edge.z - (corner.z - 0.025)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_corner_outside_the_cell_gives_way_to_its_edge_in_the_cell() {
+        // Three planes meet at (0.5, 0.5, 0.5), above the cell's top z = 0.4;
+        // z = 0.5 has the fewest crossings, so it gives way: the edge
+        // x = y = 0.5 at the mass point's z.
+        let normals = [DVec3::X, DVec3::X, DVec3::Y, DVec3::Y, DVec3::Z];
+        let points = [
+            DVec3::new(0.5, 0.1, 0.1),
+            DVec3::new(0.5, 0.2, 0.3),
+            DVec3::new(0.1, 0.5, 0.1),
+            DVec3::new(0.2, 0.5, 0.3),
+            DVec3::new(0.1, 0.1, 0.5),
+        ];
+        let (lo, hi) = (DVec3::ZERO, DVec3::new(1.0, 1.0, 0.4));
+        let p = minimiser_in(&points, &normals, lo, hi);
+        assert!((p - DVec3::new(0.5, 0.5, 0.26)).length() < 1e-12, "{p}");
     }
 
     #[test]

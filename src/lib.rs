@@ -16,6 +16,8 @@
 //!   ([`render::cpu`], the reference) or the GPU ([`render::gpu`], wgpu); PNG,
 //!   PFM, OpenEXR and NRRD output, every file through one writer
 //!   ([`render::output`]).
+//! - [`mesh`]: the slice as a watertight triangle mesh (dual contouring on
+//!   an octree refined by intervals) and its STL, OBJ, PLY and GLB files.
 //! - [`source`]: the file store the spans point into, below the checker and the diagnostics.
 //! - [`diagnostics`]: every phase's errors, worded and rendered in one place.
 //! - [`stdlib`]: the `.imp4` libraries embedded in the binary.
@@ -34,7 +36,8 @@
 //!
 //! - `render` (default): [`render`] and [`codegen::wgsl`], the CPU and GPU
 //!   renderers, the generated WGSL and its validation, PNG, PFM, OpenEXR and
-//!   NRRD output. It pulls in wgpu, naga, png and exr.
+//!   NRRD output, and [`mesh`]. It pulls in wgpu, naga, png, exr, stl_io,
+//!   ply-rs-bw and gltf-json.
 //! - `cli` (default, with `render`): [`cli`] and [`view`], the `imp4` and
 //!   `imp4c` commands, animations and the viewer. It pulls in clap,
 //!   indicatif, gif, egui, winit and notify.
@@ -74,6 +77,8 @@ pub mod diagnostics;
 pub mod eval;
 pub mod interval;
 pub mod ir;
+#[cfg(feature = "render")]
+pub mod mesh;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod source;

@@ -15,6 +15,7 @@ mod eval;
 mod farm;
 mod info;
 mod join;
+mod mesh;
 mod params;
 mod render;
 mod view;

@@ -1,16 +1,19 @@
 //! `imp4c SCENE`: compiles a scene and emits what was asked for.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
 use crate::codegen::wgsl::{shader_nodes, validate, MAX_SHADER_NODES};
 use crate::codegen::{emit_rust_from, emit_wgsl};
 use crate::deriv::gradient;
+use crate::diagnostics::Sources;
 use crate::ir::{infix, print_scene, Axis, Context, Field, NodeId, Scene};
 use crate::render::rules::wgsl_options;
 
-use super::render::{render_command, RenderArgs};
+use super::flags::RenderArgs;
+use super::render;
+use super::{animate, mesh};
 use super::{invalid_shader, load_scene, EXIT_INTERNAL, EXIT_USAGE};
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -126,4 +129,30 @@ pub(super) fn with_gradient(field: &Field) -> (Context, [NodeId; 4], DagSizes) {
         f_and_gradient: ctx.reachable_from(&all).len(),
     };
     (ctx, partials, sizes)
+}
+
+/// Renders `scene` (read from `scene_path`, its text in `sources`) as the
+/// flags say.
+fn render_command(args: &RenderArgs, scene: &Scene, sources: &Sources, scene_path: &Path) -> u8 {
+    if args.mesh_depth.is_some() && args.mesh.is_none() {
+        eprintln!("error: --mesh-depth needs --mesh OUT.EXT");
+        return EXIT_USAGE;
+    }
+    // A region is a still's part, which --skip-existing may leave as it is.
+    let result = if args.animation.is_set() && args.region.is_none() {
+        animate::run(args, scene, sources)
+    } else if let Some(path) = &args.mesh {
+        mesh::run(args, scene, sources, path, || {
+            render::run(args, scene, sources, scene_path)
+        })
+    } else {
+        render::run(args, scene, sources, scene_path)
+    };
+    match result {
+        Ok(()) => 0,
+        Err(failure) => {
+            eprintln!("{}", failure.message);
+            failure.code
+        }
+    }
 }

@@ -15,7 +15,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use super::render::RenderArgs;
+use super::flags::RenderArgs;
 use crate::ir::{Camera, RenderSettings};
 use crate::render::parts::{region_tag, REGION_KEYWORD};
 use crate::render::{Region, View};

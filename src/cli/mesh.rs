@@ -12,8 +12,9 @@
 use std::path::Path;
 use std::time::Instant;
 
+use super::flags::RenderArgs;
 use super::params::param_values;
-use super::render::{look_failure, overrides, Failure, RenderArgs};
+use super::render::{look_failure, overrides, Failure};
 use crate::diagnostics::Sources;
 use crate::ir::{Roots, Scene};
 use crate::mesh::format::{self, Format};

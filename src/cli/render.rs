@@ -30,12 +30,11 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::diagnostics::{colors, render_colored, Problem, Sources};
 use crate::ir::settings::{self, Input, Setting};
-use crate::ir::{LookError, Roots, Scene, ViewMode};
+use crate::ir::{LookError, Scene, ViewMode};
 use crate::render::engine::{EngineError, Progress, Unit};
 use crate::render::formats::{check_volume, DepthFormat, ImageFormat};
 use crate::render::gpu::GpuError;
@@ -43,190 +42,20 @@ use crate::render::nrrd::{write_colors, write_depths};
 use crate::render::output::{check_writable, is_stdout, OutputError, Outputs};
 use crate::render::{Backend, BuildProgress, Engine, Overrides, TreeScope};
 
-use super::animate::{self, AnimateArgs};
 use super::farm;
+use super::flags::RenderArgs;
 use super::params::param_values;
 use super::{invalid_shader, EXIT_INTERNAL, EXIT_USAGE};
 
 /// The largest width or height, as in the language's `render` block.
 pub const MAX_SIZE: u32 = settings::WIDTH.max();
 
-#[derive(Args, Debug)]
-pub struct RenderArgs {
-    /// The picture to write, a .png (8-bit sRGB) or an .exr (linear RGB and
-    /// the depth as Z), or - for a PNG on standard output [default: the
-    /// scene's name with .png, in the current folder]; with --animate, a
-    /// pattern (out/frame-%04d.png), a .gif, an .mp4 or a .webm.
-    #[arg(short, long, value_name = "OUT.png")]
-    pub output: Option<PathBuf>,
-    /// Also write the depth along each ray as a .pfm or an .exr (a Z
-    /// channel), +inf where nothing is hit; with --animate, a pattern
-    /// (out/depth-%04d.pfm).
-    #[arg(long, value_name = "DEPTH.pfm")]
-    pub depth: Option<PathBuf>,
-    #[arg(long, value_name = "W", help = settings::WIDTH.flag_help())]
-    pub width: Option<u32>,
-    #[arg(long, value_name = "H", help = settings::HEIGHT.flag_help())]
-    pub height: Option<u32>,
-    /// Set a param for this run (repeatable).
-    #[arg(long = "set", value_name = "NAME=VALUE")]
-    pub set: Vec<String>,
-    #[arg(long, value_name = "N", help = settings::TREE_DEPTH.flag_help())]
-    pub tree_depth: Option<u32>,
-    #[arg(long, value_name = "N", help = settings::SAMPLES.flag_help())]
-    pub samples: Option<u32>,
-    #[arg(long, value_enum, value_name = "MODE", help = settings::ROOTS.flag_help())]
-    pub roots: Option<Roots>,
-    /// What each 16-tree covers: `view`, the cells the camera's hyperplane
-    /// meets (a still's default: a fraction of the build), or `domain`,
-    /// the whole domain (an animation's default: one tree serves every
-    /// camera). The picture is the same.
-    #[arg(long, value_enum, value_name = "SCOPE")]
-    pub trees: Option<TreeScope>,
-    #[arg(long, value_enum, value_name = "VIEW", help = settings::VIEW.flag_help())]
-    pub view: Option<ViewMode>,
-    #[arg(long, value_name = "N", help = settings::RETINA.flag_help())]
-    pub retina: Option<u32>,
-    /// In degrees, with an optional `deg` after each number.
-    #[arg(
-        long,
-        value_name = "YAW,PITCH",
-        allow_hyphen_values = true,
-        help = settings::ORBIT.flag_help()
-    )]
-    pub orbit: Option<String>,
-    #[arg(
-        long,
-        value_name = "on|off",
-        value_parser = settings::DEPTH_CUE.words().to_vec(),
-        help = settings::DEPTH_CUE.flag_help()
-    )]
-    pub depth_cue: Option<String>,
-    #[arg(long, value_name = "A", help = settings::OPACITY.flag_help())]
-    pub opacity: Option<f64>,
-    #[arg(long, value_name = "STOPS", allow_hyphen_values = true, help = settings::EXPOSURE.flag_help())]
-    pub exposure: Option<f64>,
-    /// Also write the retina's first-hit ray depths t as an NRRD volume
-    /// (+inf where nothing is hit), for ParaView or 3D Slicer; in either
-    /// view.
-    #[arg(long, value_name = "OUT.nrrd")]
-    pub volume: Option<PathBuf>,
-    /// Also write the retina's colours as an RGBA NRRD volume (alpha 0
-    /// where nothing is hit); in either view.
-    #[arg(long, value_name = "OUT.nrrd")]
-    pub volume_rgba: Option<PathBuf>,
-    /// Which renderer draws the picture [default: auto].
-    #[arg(long, value_enum)]
-    pub backend: Option<Backend>,
-    /// Report the tree, the counts and the times on standard error.
-    #[arg(short, long)]
-    pub verbose: bool,
-    /// Render only this rectangle of the picture, X,Y,W,H in pixels from
-    /// the top-left corner: one part of a still for a render farm, byte for
-    /// byte the whole render's pixels there (join the parts with `imp4
-    /// join`). With --skip-existing, an existing part is left as it is.
-    #[arg(
-        long,
-        value_name = "X,Y,W,H",
-        allow_hyphen_values = true,
-        help_heading = "Render farm"
-    )]
-    pub region: Option<String>,
-    #[command(flatten)]
-    pub animation: AnimateArgs,
-    /// Write the slice as a mesh, its solid capped by the domain: OUT.stl,
-    /// .obj (and .mtl), .ply or .glb (docs/mesh.md); a picture too only
-    /// with -o. With --animate, a pattern (out/slice-%04d.glb).
-    #[arg(long, value_name = "OUT.EXT", help_heading = "Mesh")]
-    pub mesh: Option<PathBuf>,
-    /// The mesh's octree depth, 1 to 10: 2^N cells a side [default: 7].
-    #[arg(long, value_name = "N", help_heading = "Mesh")]
-    pub mesh_depth: Option<u32>,
-}
-
-impl RenderArgs {
-    /// The renderer asked for, `auto` when none was.
-    pub fn backend(&self) -> Backend {
-        self.backend.unwrap_or(Backend::Auto)
-    }
-
-    /// The flags given, as written: what `--emit` would leave unused.
-    pub fn given(&self) -> Vec<&'static str> {
-        let flags = [
-            ("-o", self.output.is_some()),
-            ("--depth", self.depth.is_some()),
-            ("--width", self.width.is_some()),
-            ("--height", self.height.is_some()),
-            ("--set", !self.set.is_empty()),
-            ("--tree-depth", self.tree_depth.is_some()),
-            ("--samples", self.samples.is_some()),
-            ("--roots", self.roots.is_some()),
-            ("--trees", self.trees.is_some()),
-            ("--view", self.view.is_some()),
-            ("--retina", self.retina.is_some()),
-            ("--orbit", self.orbit.is_some()),
-            ("--opacity", self.opacity.is_some()),
-            ("--depth-cue", self.depth_cue.is_some()),
-            ("--exposure", self.exposure.is_some()),
-            ("--volume", self.volume.is_some()),
-            ("--volume-rgba", self.volume_rgba.is_some()),
-            ("--backend", self.backend.is_some()),
-            ("-v", self.verbose),
-            ("--region", self.region.is_some()),
-            ("--animate", !self.animation.animate.is_empty()),
-            ("--frames", self.animation.frames.is_some()),
-            ("--cyclic", self.animation.cyclic),
-            ("--frame-range", self.animation.frame_range.is_some()),
-            ("--fps", self.animation.fps.is_some()),
-            ("--skip-existing", self.animation.skip_existing),
-            ("--mesh", self.mesh.is_some()),
-            ("--mesh-depth", self.mesh_depth.is_some()),
-        ];
-        flags
-            .into_iter()
-            .filter(|(_, given)| *given)
-            .map(|(flag, _)| flag)
-            .collect()
-    }
-}
-
-/// Renders `scene` (read from `scene_path`, its text in `sources`) as the
-/// flags say.
-pub fn render_command(
-    args: &RenderArgs,
-    scene: &Scene,
-    sources: &Sources,
-    scene_path: &Path,
-) -> u8 {
-    if args.mesh_depth.is_some() && args.mesh.is_none() {
-        eprintln!("error: --mesh-depth needs --mesh OUT.EXT");
-        return EXIT_USAGE;
-    }
-    // A region is a still's part, which --skip-existing may leave as it is.
-    let result = if args.animation.is_set() && args.region.is_none() {
-        animate::run(args, scene, sources)
-    } else if let Some(mesh) = &args.mesh {
-        super::mesh::run(args, scene, sources, mesh, || {
-            run(args, scene, sources, scene_path)
-        })
-    } else {
-        run(args, scene, sources, scene_path)
-    };
-    match result {
-        Ok(()) => 0,
-        Err(failure) => {
-            eprintln!("{}", failure.message);
-            failure.code
-        }
-    }
-}
-
 /// Why a render stopped, and the exit code that says so.
 #[derive(Debug, PartialEq, Eq)]
 pub(super) struct Failure {
-    code: u8,
+    pub code: u8,
     /// The whole report, `error: ...` or `internal error: ...`.
-    message: String,
+    pub message: String,
 }
 
 impl From<String> for Failure {
@@ -275,7 +104,8 @@ pub(super) fn look_failure(
     }
 }
 
-fn run(
+/// Renders a still (or a farm's part of one) as the flags say.
+pub(super) fn run(
     args: &RenderArgs,
     scene: &Scene,
     sources: &Sources,

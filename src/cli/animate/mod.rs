@@ -27,17 +27,14 @@ mod pattern;
 
 use std::time::Instant;
 
-use clap::Args;
-
 use output::{FrameError, MAX_GIF_FPS};
 use pattern::{Output, Pattern};
 
 use super::farm::TaskLog;
+use super::flags::{AnimateArgs, RenderArgs};
 use super::mesh::MeshPlan;
 use super::params::{param_values, parse_number};
-use super::render::{
-    failure, look_failure, overrides, print_notes, progress_bar, Failure, RenderArgs,
-};
+use super::render::{failure, look_failure, overrides, print_notes, progress_bar, Failure};
 use crate::diagnostics::Sources;
 use crate::ir::Scene;
 use crate::render::formats::DepthFormat;
@@ -51,44 +48,6 @@ pub const MAX_FRAMES: u64 = 1_000_000;
 pub const MAX_FPS: f64 = 1000.0;
 /// The lowest `--fps`: a GIF frame lasts at most 655.35 s.
 pub const MIN_FPS: f64 = 0.01;
-
-#[derive(Args, Debug, Default)]
-pub struct AnimateArgs {
-    /// Sweep param NAME from A to B over the frames (repeatable); A and B
-    /// may end in `deg`. Needs --frames and -o PATTERN.
-    #[arg(long, value_name = "NAME=A..B", help_heading = "Animation")]
-    pub animate: Vec<String>,
-    /// The number of frames N of the whole animation.
-    #[arg(long, value_name = "N", help_heading = "Animation")]
-    pub frames: Option<u64>,
-    /// Frame k takes A + (B - A) k / N, so that a full turn does not show
-    /// its first frame twice when the animation loops.
-    #[arg(long, help_heading = "Animation")]
-    pub cyclic: bool,
-    /// Render only frames I to J (inclusive, 0-based) of the N, named by
-    /// their global numbers: one chunk of a render farm's job.
-    #[arg(long, value_name = "I..J", help_heading = "Animation")]
-    pub frame_range: Option<String>,
-    /// Frames per second of a GIF or video [default: 30].
-    #[arg(long, value_name = "F", help_heading = "Animation")]
-    pub fps: Option<f64>,
-    /// Leave the frames whose files exist as they are, so that a restarted
-    /// task carries on where it stopped.
-    #[arg(long, help_heading = "Animation")]
-    pub skip_existing: bool,
-}
-
-impl AnimateArgs {
-    /// Whether any animation flag was given.
-    pub fn is_set(&self) -> bool {
-        !self.animate.is_empty()
-            || self.frames.is_some()
-            || self.cyclic
-            || self.frame_range.is_some()
-            || self.fps.is_some()
-            || self.skip_existing
-    }
-}
 
 /// One param's sweep.
 #[derive(Clone, Debug, PartialEq)]

@@ -117,7 +117,7 @@ impl<'a> Checker<'a> {
 mod tests {
     use glam::DVec4;
 
-    use crate::check::{check_source, CheckError, Problem};
+    use crate::check::CheckError;
     use crate::ir::LookError;
     use crate::ir::Projection;
 
@@ -126,16 +126,7 @@ mod tests {
             "surface s {{ f(p) = length(p) - 1; domain = box(-2, 2); }}\n{camera}\n\
              light directional {{ direction = (0, 0, 0, -1); }}\n"
         );
-        let checked = check_source("scene.imp4", &text);
-        let errors = checked
-            .problems
-            .into_iter()
-            .filter_map(|p| match p {
-                Problem::Check(error) => Some(error),
-                _ => None,
-            })
-            .collect();
-        (checked.scene, errors)
+        super::super::checked(&text)
     }
 
     #[test]

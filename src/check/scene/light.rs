@@ -97,7 +97,7 @@ impl<'a> Checker<'a> {
 
 #[cfg(test)]
 mod tests {
-    use crate::check::{check_source, CheckError, Problem};
+    use crate::check::{check_source, CheckError};
     use crate::ir::LookError;
 
     fn errors(light: &str) -> Vec<CheckError> {
@@ -105,14 +105,7 @@ mod tests {
             "surface s {{ f(p) = length(p) - 1; domain = box(-2, 2); }}\n\
              camera {{ from = (0, 0, 0, 5); to = (0, 0, 0, 0); }}\n{light}\n"
         );
-        check_source("scene.imp4", &text)
-            .problems
-            .into_iter()
-            .filter_map(|p| match p {
-                Problem::Check(error) => Some(error),
-                _ => None,
-            })
-            .collect()
+        super::super::checked(&text).1
     }
 
     #[test]

@@ -347,3 +347,18 @@ fn constant_type(c: &Constant) -> Type {
         Constant::List(items) => Type::List(items.len()),
     }
 }
+
+/// The scene of `text` and the checker's errors, for the blocks' tests.
+#[cfg(test)]
+fn checked(text: &str) -> (Option<Scene>, Vec<CheckError>) {
+    let checked = super::check_source("scene.imp4", text);
+    let errors = checked
+        .problems
+        .into_iter()
+        .filter_map(|p| match p {
+            super::Problem::Check(error) => Some(error),
+            _ => None,
+        })
+        .collect();
+    (checked.scene, errors)
+}

@@ -178,7 +178,7 @@ fn integer_slot<'r>(r: &'r mut RenderSettings, name: &str) -> Option<&'r mut u32
 
 #[cfg(test)]
 mod tests {
-    use crate::check::{check_source, CheckError, Problem};
+    use crate::check::CheckError;
     use crate::ir::settings::{Default as Given, RENDER};
     use crate::ir::LookError;
     use crate::ir::{RenderSettings, Scene};
@@ -188,16 +188,7 @@ mod tests {
                          light directional { direction = (0, 0, 0, -1); }\n";
 
     fn check(render: &str) -> (Option<Scene>, Vec<CheckError>) {
-        let checked = check_source("scene.imp4", &format!("{SCENE}{render}"));
-        let errors = checked
-            .problems
-            .into_iter()
-            .filter_map(|p| match p {
-                Problem::Check(error) => Some(error),
-                _ => None,
-            })
-            .collect();
-        (checked.scene, errors)
+        super::super::checked(&format!("{SCENE}{render}"))
     }
 
     /// How a scene writes `default`.

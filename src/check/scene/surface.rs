@@ -161,21 +161,14 @@ impl<'a> Checker<'a> {
 
 #[cfg(test)]
 mod tests {
-    use crate::check::{check_source, CheckError, Problem};
+    use crate::check::{check_source, CheckError};
 
     fn errors(surface: &str) -> Vec<CheckError> {
         let text = format!(
             "{surface}\ncamera {{ from = (0, 0, 0, 5); to = (0, 0, 0, 0); }}\n\
              light directional {{ direction = (0, 0, 0, -1); }}\n"
         );
-        check_source("scene.imp4", &text)
-            .problems
-            .into_iter()
-            .filter_map(|p| match p {
-                Problem::Check(error) => Some(error),
-                _ => None,
-            })
-            .collect()
+        super::super::checked(&text).1
     }
 
     #[test]

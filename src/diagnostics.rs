@@ -81,6 +81,10 @@ impl std::fmt::Display for Unreadable {
                 limit >> 20
             ),
             Unreadable::TooDeep { limit } => write!(f, "imports nest deeper than {limit} files"),
+            Unreadable::FromText => f.write_str(
+                "a scene given as text imports only the standard library; \
+                 load the scene from a file to import files relative to it",
+            ),
         }
     }
 }
@@ -183,6 +187,55 @@ fn expected_hint(expected: &[String]) -> Option<String> {
         _ if names.len() <= SHOWN => format!("expected one of {}", names.join(", ")),
         _ => format!("expected one of {}, ...", names[..SHOWN].join(", ")),
     })
+}
+
+/// The checker's message and hint for a camera without a frame.
+pub fn camera_defect_words(defect: CameraDefect) -> (&'static str, &'static str) {
+    match defect {
+        CameraDefect::FromEqualsTo => (
+            "the camera's `from` and `to` are the same point",
+            "move `to` away from `from`",
+        ),
+        CameraDefect::UpParallelToView => (
+            "the camera's `up` is parallel to the view direction",
+            "choose an `up` that is not along `from - to`",
+        ),
+        CameraDefect::OverInSpanOfViewAndUp => (
+            "the camera's `over` lies in the plane of the view direction and `up`",
+            "choose an `over` with a component orthogonal to both",
+        ),
+    }
+}
+
+/// The checker's message and hint for a number `what` that is not among
+/// the `allowed` values: for every front end that takes a setting.
+pub fn out_of_range_words(what: &str, value: f64, allowed: &Allowed) -> (String, String) {
+    (
+        format!("{what} must be {}", allowed_text(allowed)),
+        format!("this is {}", show_value(value, allowed)),
+    )
+}
+
+/// The checker's message and hint for a `word` (empty when not a word)
+/// that is none of the `options` of `setting`.
+pub fn unknown_word_words(
+    setting: &str,
+    word: &str,
+    options: &[&str],
+    suggestion: &Option<String>,
+) -> (String, String) {
+    let list = options
+        .iter()
+        .map(|o| format!("`{o}`"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let message = if word.is_empty() {
+        format!("{setting} must be one of {list}")
+    } else {
+        format!("unknown {setting} `{word}`")
+    };
+    let hint = did_you_mean(suggestion).unwrap_or_else(|| format!("one of {list}"));
+    (message, hint)
 }
 
 fn allowed_text(allowed: &Allowed) -> String {
@@ -354,20 +407,8 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
             options,
             suggestion,
         } => {
-            let list = options
-                .iter()
-                .map(|o| format!("`{o}`"))
-                .collect::<Vec<_>>()
-                .join(", ");
-            let message = if word.is_empty() {
-                format!("{setting} must be one of {list}")
-            } else {
-                format!("unknown {setting} `{word}`")
-            };
-            hinted(
-                error(message, *span),
-                did_you_mean(suggestion).or(Some(format!("one of {list}"))),
-            )
+            let (message, hint) = unknown_word_words(setting, word, options, suggestion);
+            hinted(error(message, *span), Some(hint))
         }
         E::UnknownLightKind {
             span,
@@ -392,10 +433,10 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
             what,
             value,
             allowed,
-        } => hinted(
-            error(format!("{what} must be {}", allowed_text(allowed)), *span),
-            Some(format!("this is {}", show_value(*value, allowed))),
-        ),
+        } => {
+            let (message, hint) = out_of_range_words(what, *value, allowed);
+            hinted(error(message, *span), Some(hint))
+        }
         E::NotInteger { span, what, value } => hinted(
             error(format!("{what} must be a whole number"), *span),
             Some(format!("this is {value}")),
@@ -436,20 +477,7 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
         ),
         E::NotFinite { span, what } => error(format!("{what} must be finite"), *span),
         E::DegenerateCamera { span, defect } => {
-            let (message, hint) = match defect {
-                CameraDefect::FromEqualsTo => (
-                    "the camera's `from` and `to` are the same point",
-                    "move `to` away from `from`",
-                ),
-                CameraDefect::UpParallelToView => (
-                    "the camera's `up` is parallel to the view direction",
-                    "choose an `up` that is not along `from - to`",
-                ),
-                CameraDefect::OverInSpanOfViewAndUp => (
-                    "the camera's `over` lies in the plane of the view direction and `up`",
-                    "choose an `over` with a component orthogonal to both",
-                ),
-            };
+            let (message, hint) = camera_defect_words(*defect);
             hinted(error(message, *span), Some(hint.to_string()))
         }
         E::Recursion { span, cycle } => hinted(

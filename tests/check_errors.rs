@@ -36,3 +36,14 @@ fn syntax_errors_in_separate_items_are_all_reported() {
     // One in the const, one in the fn, one in the surface, one in render.
     assert_eq!(lines, [2, 3, 4, 7], "\n{}", rendered(&checked));
 }
+
+#[test]
+fn a_scene_given_as_text_imports_only_the_standard_library() {
+    let text = "import \"shapes\";\nimport \"./rings\";\n\
+                surface s { f(p) = hypersphere(p, 0.5); domain = box(-1, 1); }\n\
+                camera { from = (0, 0, 4, 0); to = (0, 0, 0, 0); }\n\
+                light point { position = (3, 3, 3, 0); }\n";
+    let checked = imp4::check::check_text("text.imp4", text);
+    assert_eq!(checked.problems.len(), 1, "{}", rendered(&checked));
+    insta::assert_snapshot!(rendered(&checked));
+}

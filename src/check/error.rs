@@ -226,6 +226,9 @@ pub enum Unreadable {
     OverTotal { limit: u64 },
     /// Imports nested deeper than the limit (in files).
     TooDeep { limit: usize },
+    /// A file imported by a scene given as text, which may import only the
+    /// standard library ([`super::check_text`]).
+    FromText,
 }
 
 /// What a path names when it is not a regular file.

@@ -126,8 +126,19 @@ enum Origin {
     Text,
 }
 
+/// Which files a scene may import.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Imports {
+    /// The standard library, and files by their paths.
+    Any,
+    /// Only the standard library: for a scene given as text by a program
+    /// (the Python module), whose folder means nothing.
+    Stdlib,
+}
+
 struct Loader<'s> {
     sources: &'s mut Sources,
+    imports: Imports,
     modules: Vec<LoadedModule>,
     problems: Vec<Problem>,
     done: HashMap<Origin, FileId>,
@@ -138,9 +149,16 @@ struct Loader<'s> {
     files: BTreeSet<PathBuf>,
 }
 
-pub fn load(sources: &mut Sources, name: &str, path: Option<&Path>, bytes: &[u8]) -> Loaded {
+pub fn load(
+    sources: &mut Sources,
+    name: &str,
+    path: Option<&Path>,
+    bytes: &[u8],
+    imports: Imports,
+) -> Loaded {
     let mut loader = Loader {
         sources,
+        imports,
         modules: Vec::new(),
         problems: Vec::new(),
         done: HashMap::new(),
@@ -246,6 +264,14 @@ impl Loader<'_> {
             let folder = Path::new(importer_name).parent().unwrap_or(Path::new(""));
             normalize(&with_extension(folder.join(target)))
         };
+        if relative && self.imports == Imports::Stdlib {
+            self.check_error(CheckError::ImportNotFound {
+                span,
+                path: target.to_string(),
+                reason: Unreadable::FromText,
+            });
+            return;
+        }
         let origin = if relative {
             let base = importer.and_then(Path::parent).unwrap_or(Path::new("."));
             Origin::Path(canonical(&with_extension(base.join(target))))

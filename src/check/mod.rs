@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 
 pub use error::{Allowed, Arity, CameraDefect, CheckError, FileKind, Unreadable};
 pub use eval::{is_builtin, PLANE_NAMES};
-pub use load::{read_source, MAX_FILE_BYTES, MAX_SOURCE_BYTES};
+pub use load::{read_source, Imports, MAX_FILE_BYTES, MAX_SOURCE_BYTES};
 pub use problem::Problem;
 pub use scene::{MAX_IMAGE_SIDE, MAX_RETINA, MAX_SAMPLES, MAX_TREE_DEPTH};
 pub use value::Type;
@@ -115,29 +115,46 @@ impl Checked {
 /// [`MAX_FILE_BYTES`], or an error (carrying an [`Unreadable`]) at once.
 pub fn check_file(path: &Path) -> std::io::Result<Checked> {
     let bytes = read_source(path)?;
-    Ok(check_bytes(&path.display().to_string(), Some(path), &bytes))
+    Ok(check_bytes(
+        &path.display().to_string(),
+        Some(path),
+        &bytes,
+        Imports::Any,
+    ))
 }
 
 /// Checks a scene given as text; relative imports resolve against the current folder.
 pub fn check_source(name: &str, text: &str) -> Checked {
-    check_bytes(name, None, text.as_bytes())
+    check_bytes(name, None, text.as_bytes(), Imports::Any)
 }
 
-fn check_bytes(name: &str, path: Option<&Path>, bytes: &[u8]) -> Checked {
+/// Checks a scene given as text by a program, which may import only the
+/// standard library: an import of a path is an error, since the text has
+/// no folder of its own.
+pub fn check_text(name: &str, text: &str) -> Checked {
+    check_bytes(name, None, text.as_bytes(), Imports::Stdlib)
+}
+
+fn check_bytes(name: &str, path: Option<&Path>, bytes: &[u8], imports: Imports) -> Checked {
     std::thread::scope(|scope| {
         std::thread::Builder::new()
             .name("imp4-check".into())
             .stack_size(CHECKER_STACK_BYTES)
-            .spawn_scoped(scope, || check_on_this_thread(name, path, bytes))
+            .spawn_scoped(scope, || check_on_this_thread(name, path, bytes, imports))
             .expect("cannot start the checker thread")
             .join()
             .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
     })
 }
 
-fn check_on_this_thread(name: &str, path: Option<&Path>, bytes: &[u8]) -> Checked {
+fn check_on_this_thread(
+    name: &str,
+    path: Option<&Path>,
+    bytes: &[u8],
+    imports: Imports,
+) -> Checked {
     let mut sources = Sources::new();
-    let loaded = load::load(&mut sources, name, path, bytes);
+    let loaded = load::load(&mut sources, name, path, bytes, imports);
     let mut problems = loaded.problems;
     let mut checker = Checker::new(&loaded.modules);
     let scene = checker.scene(&loaded.modules);

@@ -112,25 +112,38 @@ fn at_point(surface: &Surface, point: [f64; 4], params: &[f64], json: bool) -> S
     }
 }
 
-fn over_box(
+/// F's interval enclosure over the box from `lo` to `hi`, or why the box
+/// is not one (a side whose low end is above its high end).
+pub fn enclose(
     surface: &Surface,
-    corners: [f64; 8],
+    lo: [f64; 4],
+    hi: [f64; 4],
     params: &[f64],
-    json: bool,
-) -> Result<String, String> {
+) -> Result<Interval, String> {
     let mut sides = [Interval::point(0.0); 4];
     for (axis, side) in sides.iter_mut().enumerate() {
-        let (lo, hi) = (corners[2 * axis], corners[2 * axis + 1]);
+        let (lo, hi) = (lo[axis], hi[axis]);
         if lo > hi {
             return Err(format!(
-                "--box: side {} is [{lo}, {hi}], whose low end is above its high end",
+                "side {} is [{lo}, {hi}], whose low end is above its high end",
                 "xyzw".as_bytes()[axis] as char
             ));
         }
         *side = Interval::new(lo, hi);
     }
     let tape = Tape::new(&surface.field.context, &[surface.field.root]);
-    let enclosure = IntervalEvaluator::new(tape).eval(sides, params)[0];
+    Ok(IntervalEvaluator::new(tape).eval(sides, params)[0])
+}
+
+fn over_box(
+    surface: &Surface,
+    corners: [f64; 8],
+    params: &[f64],
+    json: bool,
+) -> Result<String, String> {
+    let lo = [0, 2, 4, 6].map(|i| corners[i]);
+    let hi = [1, 3, 5, 7].map(|i| corners[i]);
+    let enclosure = enclose(surface, lo, hi, params).map_err(|e| format!("--box: {e}"))?;
     Ok(if json {
         json!({ "lower": enclosure.lo, "upper": enclosure.hi }).to_string()
     } else {

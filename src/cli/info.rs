@@ -55,6 +55,12 @@ pub fn info_command(args: &InfoArgs) -> u8 {
     0
 }
 
+/// The object `imp4 info --json` prints for `scene`, read from the file
+/// named `name`: for front ends that want it as data (the Python module).
+pub fn info_json(scene: &Scene, name: &str) -> serde_json::Value {
+    serde_json::to_value(Info::of(scene, name.to_string())).expect("an Info is plain data")
+}
+
 /// Everything `imp4 info` reports; the JSON object is this, serialized.
 #[derive(Debug, Serialize)]
 struct Info {

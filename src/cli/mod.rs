@@ -7,7 +7,7 @@
 //! anywhere is one of those: [`guarded`] turns it into the one line of
 //! [`internal_error`] and code 3.
 
-mod animate;
+pub mod animate;
 mod check;
 mod compile;
 mod completions;
@@ -21,8 +21,8 @@ pub use crate::render::Backend;
 pub use check::{check_command, CheckArgs, Format};
 pub use compile::{compile_command, CompileArgs, Emit};
 pub use completions::{completions_command, CompletionsArgs, Imp4c, Tool};
-pub use eval::{eval_command, EvalArgs};
-pub use info::{info_command, InfoArgs};
+pub use eval::{enclose, eval_command, EvalArgs};
+pub use info::{info_command, info_json, InfoArgs};
 pub use params::param_values;
 pub use render::{RenderArgs, MAX_SIZE};
 pub use view::{view_command, ViewArgs};
@@ -53,7 +53,7 @@ pub fn internal_error(message: &str) -> String {
 
 /// The report of a generated shader that naga rejects: the internal-error
 /// line, then naga's diagnostic.
-fn invalid_shader(invalid: &InvalidShader) -> String {
+pub fn invalid_shader(invalid: &InvalidShader) -> String {
     format!(
         "{}\n{}",
         internal_error("the generated WGSL does not validate"),

@@ -42,6 +42,13 @@ pub fn write_depths(mut out: impl Write, retina: &Retina) -> io::Result<()> {
     out.flush()
 }
 
+/// A voxel's colour as the RGBA volume stores it: 8-bit sRGB, alpha 255
+/// for a hit (a finite `depth`) and 0 for a miss.
+pub fn rgba8_voxel(color: glam::Vec3, depth: f32) -> [u8; 4] {
+    let [r, g, b] = srgb8_pixel(color);
+    [r, g, b, if depth.is_finite() { 255 } else { 0 }]
+}
+
 /// Writes the retina's colours as RGBA; see the module doc.
 pub fn write_colors(mut out: impl Write, retina: &Retina) -> io::Result<()> {
     let n = retina.side();
@@ -58,10 +65,8 @@ pub fn write_colors(mut out: impl Write, retina: &Retina) -> io::Result<()> {
         (retina.colors().chunks(layer.max(1))).zip(retina.depths().chunks(layer.max(1)))
     {
         bytes.clear();
-        for (&color, depth) in colors.iter().zip(depths) {
-            let alpha = if depth.is_finite() { 255 } else { 0 };
-            bytes.extend(srgb8_pixel(color));
-            bytes.push(alpha);
+        for (&color, &depth) in colors.iter().zip(depths) {
+            bytes.extend(rgba8_voxel(color, depth));
         }
         out.write_all(&bytes)?;
     }

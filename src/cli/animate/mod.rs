@@ -20,8 +20,8 @@
 //! - Every file is written atomically ([`output`]), so `--skip-existing`
 //!   can trust that a frame file that exists is whole.
 
-mod output;
-mod pattern;
+pub mod output;
+pub mod pattern;
 
 use std::time::Instant;
 
@@ -313,7 +313,7 @@ fn frame_range(text: &str, frames: u64) -> Result<(u64, u64), String> {
 }
 
 /// Renders the animation the flags ask for; see the module doc.
-pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Failure> {
+pub(super) fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Failure> {
     let start = Instant::now();
     let plan = Plan::new(args, scene)?;
     let overrides = overrides(args)?;

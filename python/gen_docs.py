@@ -7,8 +7,14 @@ prints, so the page and the docstrings stay in step.
 """
 
 import inspect
+import pathlib
+import sys
 
-import imp4
+# The installed imp4, not the sources beside this script.
+HERE = pathlib.Path(__file__).resolve().parent
+sys.path = [p for p in sys.path if pathlib.Path(p or ".").resolve() != HERE]
+
+import imp4  # noqa: E402
 
 INTRO = """# imp4 for Python
 
@@ -35,8 +41,11 @@ or word) or `TypeError` (not a number, not a whole number, a wrong
 dtype), worded as the checker words the same setting: `width must be in
 [1, 16384]; this is 0`. A scene with errors raises `CheckError`; a bug in
 imp4 raises `InternalError` ("please report it"), never a crash. Checks,
-tree builds and renders run without the GIL, and Ctrl-C stops a render
-between rows (CPU) or tiles (GPU).
+tree builds and renders run without the GIL. Ctrl-C raises
+`KeyboardInterrupt` from a render once it has unwound from the work under
+way: a tile on the GPU; on the CPU, the rows its threads were handed,
+which may be much of the picture (the engine has no cancellation point
+before a row yet).
 
 This page is generated from the docstrings by `python/gen_docs.py`.
 """

@@ -41,9 +41,20 @@ fn syntax_errors_in_separate_items_are_all_reported() {
 fn a_scene_given_as_text_imports_only_the_standard_library() {
     let text = "import \"shapes\";\nimport \"./rings\";\n\
                 surface s { f(p) = hypersphere(p, 0.5); domain = box(-1, 1); }\n\
-                camera { from = (0, 0, 4, 0); to = (0, 0, 0, 0); }\n\
+                camera { from = (0, 0, 0, 4); to = (0, 0, 0, 0); }\n\
                 light point { position = (3, 3, 3, 0); }\n";
     let checked = imp4::check::check_text("text.imp4", text);
-    assert_eq!(checked.problems.len(), 1, "{}", rendered(&checked));
-    insta::assert_snapshot!(rendered(&checked));
+    let report = rendered(&checked);
+    assert_eq!(checked.problems.len(), 1, "{report}");
+    assert!(
+        report.starts_with("error: cannot import `./rings`\n  ┌─ text.imp4:2:8"),
+        "{report}"
+    );
+    assert!(
+        report.contains("a scene given as text imports only the standard library"),
+        "{report}"
+    );
+    // As a file's text, the same import is looked for beside the file.
+    let checked = imp4::check::check_source("text.imp4", text);
+    assert!(!rendered(&checked).contains("given as text"));
 }

@@ -38,8 +38,9 @@ use crate::settings::{self, RenderKeywords, Request};
 use crate::work::{self, Cancel};
 use crate::{animate, camera, field, render, CheckError, InternalError};
 
-/// A checked scene; see the module doc. `imp4.load(path)` reads one from
-/// a file, `imp4.Scene(text, name="scene.imp4")` from text.
+/// A checked scene: its params and camera, and what is rendered and
+/// evaluated from it. `imp4.load(path)` reads one from a file,
+/// `imp4.Scene(text, name="scene.imp4")` checks text.
 #[pyclass(module = "imp4", frozen)]
 pub struct Scene {
     pub(crate) name: String,
@@ -354,7 +355,8 @@ impl Scene {
     /// samples; tree_depth; retina (the volume view's side N); orbit
     /// (yaw, pitch) in degrees; opacity in [0, 1]; depth_cue; trees
     /// "view" or "domain". Other keywords set params for this render only.
-    /// Ctrl-C stops it between rows or tiles.
+    /// Ctrl-C raises KeyboardInterrupt once the render has unwound from
+    /// the rows (CPU) or tile (GPU) under way.
     #[pyo3(signature = (
         width = None, height = None, *, backend = None, view = None, roots = None,
         samples = None, tree_depth = None, retina = None, orbit = None, opacity = None,

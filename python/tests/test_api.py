@@ -16,7 +16,7 @@ surface ball {
     f(x, y, z, w) = x^2 + y^2 + z^2 + w^2 - r^2;
     domain = box(-1, 1);
 }
-camera { from = (0, 0, 4, 0); to = (0, 0, 0, 0); fov = 40deg; }
+camera { from = (0, 0, 0, 4); to = (0, 0, 0, 0); fov = 40deg; }
 light point { position = (3, 3, 3, 0); }
 """
 
@@ -35,8 +35,9 @@ def test_a_picture_s_arrays(ball):
     assert picture.hit.dtype == np.bool_ and picture.hit.shape == (30, 40)
     assert np.array_equal(picture.hit, np.isfinite(picture.depth))
     assert np.isinf(picture.depth[0, 0]) and picture.hit[15, 20]
-    # The ball of radius 0.5 seen from 4 away: its nearest point is at 3.5.
-    assert abs(picture.depth[15, 20] - 3.5) < 0.01
+    # The ball of radius 0.5 seen from 4 away: its nearest point is at
+    # 3.5, and no ray meets it nearer.
+    assert abs(picture.depth.min() - 3.5) < 0.01 and picture.depth.min() >= 3.5 - 1e-4
     assert picture._repr_png_().startswith(b"\x89PNG\r\n\x1a\n")
     stats = picture.stats
     assert stats["cpu"]["rays"] == 40 * 30 and stats["cpu"]["hits"] == picture.hit.sum()
@@ -109,14 +110,16 @@ def test_eval_checks_its_array(ball):
 
 def test_the_camera_reads_and_writes_as_a_dict(ball):
     camera = ball.camera
-    assert camera["from"] == (0, 0, 4, 0) and camera["projection"] == "perspective"
+    assert camera["from"] == (0, 0, 0, 4) and camera["projection"] == "perspective"
     assert abs(camera["fov"] - 40) < 1e-12
-    before = ball.render(40, 30, backend="cpu")
-    ball.camera = {"from": (0, 0, 8, 0)}
-    assert ball.camera["from"] == (0, 0, 8, 0) and ball.camera["to"] == (0, 0, 0, 0)
-    farther = ball.render(40, 30, backend="cpu")
+    # 41 x 31: pixel (15, 20) is the centre, its ray the view direction.
+    before = ball.render(41, 31, backend="cpu")
+    assert abs(before.depth[15, 20] - 3.5) < 1e-4
+    ball.camera = {"from": (0, 0, 0, 8)}
+    assert ball.camera["from"] == (0, 0, 0, 8) and ball.camera["to"] == (0, 0, 0, 0)
+    farther = ball.render(41, 31, backend="cpu")
     assert farther.hit.sum() < before.hit.sum()
-    assert abs(farther.depth[15, 20] - 7.5) < 0.01
+    assert abs(farther.depth[15, 20] - 7.5) < 1e-4
     ball.camera = {"projection": "orthographic", "height": 2.0}
     assert "fov" not in ball.camera and ball.camera["height"] == 2.0
     with pytest.raises(ValueError, match="the camera's `from` and `to` are the same point"):
@@ -188,13 +191,14 @@ def test_save_gif_checks_its_input(ball, tmp_path):
         ball.animate({"r": (0, 0.9)}, frames=2)
 
 
-def test_ctrl_c_stops_a_render_between_rows(ball):
-    # A render of minutes in a debug build; the interrupt comes after 0.3 s.
-    timer = threading.Timer(0.3, _thread.interrupt_main)
+def test_ctrl_c_raises_keyboard_interrupt_from_a_render(ball):
+    # The interrupt comes while the rows are cast; the render unwinds from
+    # the rows under way (docs/python.md says how far that is).
+    timer = threading.Timer(0.2, _thread.interrupt_main)
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            ball.render(4000, 3000, backend="cpu", samples=2000, tree_depth=0)
+            ball.render(100, 1000, backend="cpu", samples=50, tree_depth=0)
     finally:
         timer.cancel()
     # The scene still renders.

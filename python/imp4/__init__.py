@@ -13,7 +13,15 @@ arrays, volumes, animations and the field itself.
 Everything is documented in docs/python.md and by help() on each name.
 """
 
-from ._imp4 import (
+import os
+import tempfile
+
+# Mesa's Vulkan drivers look for Wayland when wgpu looks for an adapter and,
+# without a desktop session, complain on stderr; imp4 opens no window, so it
+# points them at the temporary folder, as the commands do.
+os.environ.setdefault("XDG_RUNTIME_DIR", tempfile.gettempdir())
+
+from ._imp4 import (  # noqa: E402
     CheckError,
     Controls,
     Frames,

@@ -33,7 +33,7 @@ def imp4c():
 
 
 @pytest.fixture(scope="session")
-def imp4():
+def imp4_cli():
     """Runs imp4 with the arguments given; returns the finished process."""
     binary = command("imp4")
     return lambda *args: subprocess.run([binary, *map(str, args)], capture_output=True, text=True)

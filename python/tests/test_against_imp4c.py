@@ -114,31 +114,31 @@ def test_animation_frames_and_gif_are_imp4c_s(tmp_path, imp4c):
     assert (tmp_path / "module.gif").read_bytes() == (tmp_path / "imp4c.gif").read_bytes()
 
 
-def test_eval_and_enclose_are_imp4_eval_s(imp4):
+def test_eval_and_enclose_are_imp4_eval_s(imp4_cli):
     scene = imp4.load(EXAMPLES / "tiger.imp4")
     points = np.array([[0.3, -1.2, 0.5, 0.25], [1.0, 0.0, 0.0, 1.0], [-0.7, 0.1, 1.9, -1.3]])
     values, gradients = scene.eval(points, r=0.3)
     assert values.shape == (3,) and gradients.shape == (3, 4)
     for point, value, gradient in zip(points, values, gradients):
-        out = imp4("eval", EXAMPLES / "tiger.imp4", "--json", "--set", "r=0.3",
+        out = imp4_cli("eval", EXAMPLES / "tiger.imp4", "--json", "--set", "r=0.3",
                    "--point", ",".join(map(repr, point)))
         assert out.returncode == 0, out.stderr
         expected = json.loads(out.stdout)
         assert value == expected["value"]
         assert list(gradient) == expected["gradient"]
     lower, upper = scene.enclose((0, 0, 0, 0), (0.5, 0.25, 1, 1), surface="ball")
-    out = imp4("eval", EXAMPLES / "tiger.imp4", "--json", "--surface", "ball",
+    out = imp4_cli("eval", EXAMPLES / "tiger.imp4", "--json", "--surface", "ball",
                "--box", "0,0.5,0,0.25,0,1,0,1")
     assert json.loads(out.stdout) == {"lower": lower, "upper": upper}
 
 
-def test_info_is_imp4_info_json(imp4):
+def test_info_is_imp4_info_json(imp4_cli):
     path = EXAMPLES / "tiger_turn.imp4"
-    out = imp4("info", path, "--json")
+    out = imp4_cli("info", path, "--json")
     assert imp4.load(path).info() == json.loads(out.stdout)
 
 
-def test_check_errors_carry_imp4_check_s_diagnostics(tmp_path, imp4):
+def test_check_errors_carry_imp4_check_s_diagnostics(tmp_path, imp4_cli):
     bad = tmp_path / "bad.imp4"
     bad.write_text(
         'import "shapes";\nparam r = 2 in [0, 1];\n'
@@ -146,11 +146,11 @@ def test_check_errors_carry_imp4_check_s_diagnostics(tmp_path, imp4):
     )
     with pytest.raises(imp4.CheckError) as caught:
         imp4.load(bad)
-    out = imp4("check", bad, "--format", "json")
+    out = imp4_cli("check", bad, "--format", "json")
     assert out.returncode == 1
     assert caught.value.diagnostics == json.loads(out.stdout)
     assert len(caught.value.diagnostics) >= 2
-    human = imp4("check", bad).stdout
+    human = imp4_cli("check", bad).stdout
     assert human.startswith(str(caught.value)), (human, str(caught.value))
     with pytest.raises(imp4.CheckError) as from_text:
         imp4.Scene(bad.read_text(), name=str(bad))

@@ -65,7 +65,8 @@ def entry(name, obj, level):
 
 
 def members(cls):
-    for name, member in vars(cls).items():
+    # By name: the extension's attribute order differs from run to run.
+    for name, member in sorted(vars(cls).items(), key=lambda item: item[0].lstrip("_")):
         if name.startswith("_") and name != "_repr_png_":
             continue
         yield name, member

@@ -121,7 +121,7 @@ def test_eval_and_enclose_are_imp4_eval_s(imp4_cli):
     assert values.shape == (3,) and gradients.shape == (3, 4)
     for point, value, gradient in zip(points, values, gradients):
         out = imp4_cli("eval", EXAMPLES / "tiger.imp4", "--json", "--set", "r=0.3",
-                   "--point", ",".join(map(repr, point)))
+                   "--point", ",".join(repr(float(x)) for x in point))
         assert out.returncode == 0, out.stderr
         expected = json.loads(out.stdout)
         assert value == expected["value"]

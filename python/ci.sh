@@ -13,6 +13,8 @@ cd "$(dirname "$0")/.."
 cargo build --bin imp4 --bin imp4c
 venv="$(mktemp -d)/venv"
 python3 -m venv "$venv"
+# Without isolation pip runs the venv's maturin, which must be on PATH.
+export PATH="$venv/bin:$PATH"
 "$venv/bin/pip" install --quiet \
     maturin==1.16.0 numpy==2.4.6 pytest==9.2.0 nbclient==0.11.0 nbformat==5.11.1 \
     ipykernel==7.4.0 matplotlib==3.11.2 pillow==13.0.0 anywidget==0.11.0 ipywidgets==8.1.9

@@ -175,8 +175,7 @@ pub fn save(py: Python<'_>, pictures: &Bound<'_, PyAny>, path: &Path, fps: f64) 
     }
     let cannot = |e: std::io::Error| PyRuntimeError::new_err(format!("cannot write {name}: {e}"));
     let mut writer: Option<(Writer, u32, u32)> = None;
-    let mut k = 0;
-    for item in pictures.try_iter()? {
+    for (k, item) in (0u64..).zip(pictures.try_iter()?) {
         let item = item?;
         let picture = item.cast::<Picture>().map_err(|_| {
             PyTypeError::new_err(format!(
@@ -200,7 +199,6 @@ pub fn save(py: Python<'_>, pictures: &Bound<'_, PyAny>, path: &Path, fps: f64) 
             )));
         }
         py.detach(|| out.frame(k, picture)).map_err(cannot)?;
-        k += 1;
     }
     let Some((writer, _, _)) = writer else {
         return Err(PyValueError::new_err(format!(

@@ -38,13 +38,16 @@ fn points_array<'py>(points: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2
     Ok(floats.cast_into::<PyArray2<f64>>()?)
 }
 
+/// F at M points, (M,), and its gradient there, (M, 4).
+pub type Evaluated<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
 /// F and its gradient at each of `points`; see the module doc.
 pub fn eval<'py>(
     py: Python<'py>,
     surface: &Surface,
     points: &Bound<'py, PyAny>,
     params: &[f64],
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<Evaluated<'py>> {
     let array = points_array(points)?;
     let readonly = array.readonly();
     let view = readonly.as_array();

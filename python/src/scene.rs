@@ -28,7 +28,6 @@ use imp4::ir::{self, Camera, ViewMode};
 use imp4::render::engine::Progress;
 use imp4::render::gpu::GpuError;
 use imp4::render::{Backend, Engine, EngineError, Overrides, TreeScope};
-use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -422,6 +421,7 @@ impl Scene {
         retina = None, *, backend = None, roots = None, samples = None, tree_depth = None,
         **params
     ))]
+    #[allow(clippy::too_many_arguments)]
     fn volume<'py>(
         &self,
         py: Python<'py>,
@@ -481,7 +481,7 @@ impl Scene {
         points: &Bound<'py, PyAny>,
         surface: Option<&str>,
         params: Option<&Bound<'py, PyDict>>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    ) -> PyResult<field::Evaluated<'py>> {
         let params = settings::params(&self.scene, &self.current_params(), params)?;
         field::eval(py, self.surface(surface)?, points, &params)
     }

@@ -82,6 +82,10 @@ impl std::fmt::Display for Unreadable {
                 limit >> 20
             ),
             Unreadable::TooDeep { limit } => write!(f, "imports nest deeper than {limit} files"),
+            Unreadable::FromText => f.write_str(
+                "a scene given as text imports only the standard library; \
+                 load the scene from a file to import files relative to it",
+            ),
         }
     }
 }
@@ -184,6 +188,24 @@ fn expected_hint(expected: &[String]) -> Option<String> {
         _ if names.len() <= SHOWN => format!("expected one of {}", names.join(", ")),
         _ => format!("expected one of {}, ...", names[..SHOWN].join(", ")),
     })
+}
+
+/// The checker's message and hint for a camera without a frame.
+pub fn camera_defect_words(defect: CameraDefect) -> (&'static str, &'static str) {
+    match defect {
+        CameraDefect::FromEqualsTo => (
+            "the camera's `from` and `to` are the same point",
+            "move `to` away from `from`",
+        ),
+        CameraDefect::UpParallelToView => (
+            "the camera's `up` is parallel to the view direction",
+            "choose an `up` that is not along `from - to`",
+        ),
+        CameraDefect::OverInSpanOfViewAndUp => (
+            "the camera's `over` lies in the plane of the view direction and `up`",
+            "choose an `over` with a component orthogonal to both",
+        ),
+    }
 }
 
 fn arity_text(arity: &Arity) -> String {
@@ -422,20 +444,7 @@ fn check_diagnostic(e: &CheckError) -> Diagnostic<FileId> {
             error(format!("{what} must be finite"), *span)
         }
         E::Rule(LookError::DegenerateCamera { span, defect }) => {
-            let (message, hint) = match defect {
-                CameraDefect::FromEqualsTo => (
-                    "the camera's `from` and `to` are the same point",
-                    "move `to` away from `from`",
-                ),
-                CameraDefect::UpParallelToView => (
-                    "the camera's `up` is parallel to the view direction",
-                    "choose an `up` that is not along `from - to`",
-                ),
-                CameraDefect::OverInSpanOfViewAndUp => (
-                    "the camera's `over` lies in the plane of the view direction and `up`",
-                    "choose an `over` with a component orthogonal to both",
-                ),
-            };
+            let (message, hint) = camera_defect_words(*defect);
             hinted(error(message, *span), Some(hint.to_string()))
         }
         E::Recursion { span, cycle } => hinted(

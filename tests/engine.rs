@@ -436,3 +436,47 @@ fn params_that_break_the_look_change_nothing() {
     assert_eq!(engine.look(), &look);
     assert_eq!(engine.renderer().params(), [0.5]);
 }
+
+/// A stop set from another thread while the rows are cast ends the render
+/// with `Stopped`, before most rows; the engine then renders whole again.
+#[test]
+fn a_stop_set_during_a_render_stops_it_before_the_remaining_rows() {
+    use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+    use std::sync::Arc;
+
+    let scene = load("examples/tiger.imp4");
+    let mut engine = Engine::new(
+        &scene,
+        scene.default_params(),
+        size(64, 400, 3),
+        Backend::Cpu,
+    )
+    .unwrap();
+    let stop = Arc::new(AtomicBool::new(false));
+    engine.set_stop(Some(Arc::clone(&stop)));
+    let rows = AtomicU64::new(0);
+    let camera = engine.look().camera;
+    let stopped = engine.render(&camera, 64, 400, &|_: Progress| {
+        // The flag is set as the tenth row finishes, as Ctrl-C would be.
+        if rows.fetch_add(1, Ordering::Relaxed) == 9 {
+            stop.store(true, Ordering::Relaxed);
+        }
+    });
+    assert!(matches!(stopped, Err(EngineError::Stopped)), "{stopped:?}");
+    // Only the rows under way when the flag was set were finished after it.
+    let finished = rows.load(Ordering::Relaxed);
+    assert!(
+        finished < 10 + rayon::current_num_threads() as u64,
+        "{finished} rows"
+    );
+    engine.set_stop(None);
+    let whole = render(&mut engine, &scene);
+    let fresh = Engine::new(
+        &scene,
+        scene.default_params(),
+        size(64, 400, 3),
+        Backend::Cpu,
+    )
+    .unwrap();
+    assert_same("after a stop", &whole, &render(&mut { fresh }, &scene));
+}

@@ -14,6 +14,8 @@
 //! checker's `MAX_*` limits are read from the entries at compile time, so
 //! they cannot drift from what the docs and the flags say.
 
+use std::borrow::Cow;
+
 use super::look::Allowed;
 
 /// The block a setting is written in.
@@ -146,7 +148,7 @@ impl Setting {
     /// (Python's keyword arguments, the page's calls) report.
     pub fn parse(&self, input: &Input) -> Result<Parsed, SettingError> {
         let error = |problem| SettingError {
-            setting: self.name,
+            setting: self.name.into(),
             problem,
         };
         match (self.kind, input) {
@@ -171,18 +173,16 @@ impl Setting {
                     options: words,
                 })),
             },
+            // Each half of the pair is named as the checker names it.
             (Kind::Orbit, Input::Pair(yaw, pitch)) => {
-                let pitch_allowed = ORBIT_PITCH;
+                let half = |setting: &'static str, value, allowed| SettingError {
+                    setting: setting.into(),
+                    problem: Problem::OutOfRange { value, allowed },
+                };
                 if !yaw.is_finite() {
-                    Err(error(Problem::OutOfRange {
-                        value: *yaw,
-                        allowed: Allowed::Finite,
-                    }))
-                } else if !pitch_allowed.contains(*pitch) {
-                    Err(error(Problem::OutOfRange {
-                        value: *pitch,
-                        allowed: pitch_allowed,
-                    }))
+                    Err(half("the orbit's yaw", *yaw, Allowed::Finite))
+                } else if !ORBIT_PITCH.contains(*pitch) {
+                    Err(half("the orbit's pitch", *pitch, ORBIT_PITCH))
                 } else {
                     Ok(Parsed::Orbit(*yaw, *pitch))
                 }
@@ -258,7 +258,8 @@ pub enum Parsed {
 /// Why a value does not fit a setting.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SettingError {
-    pub setting: &'static str,
+    /// What is set, as the checker names it: the setting, or a part of it.
+    pub setting: Cow<'static, str>,
     pub problem: Problem,
 }
 
@@ -289,7 +290,7 @@ pub enum Problem {
 impl std::fmt::Display for SettingError {
     /// The checker's message, with its hint after a semicolon.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let name = self.setting;
+        let name = &self.setting;
         match &self.problem {
             Problem::OutOfRange { value, allowed } => write!(
                 f,
@@ -580,7 +581,7 @@ pub fn overridable(name: &str) -> Result<&'static Setting, SettingError> {
     settable()
         .find(|s| s.name == name)
         .ok_or_else(|| SettingError {
-            setting: "setting",
+            setting: "setting".into(),
             problem: Problem::Unknown {
                 name: name.to_string(),
                 known: settable().map(|s| s.name).collect(),
@@ -666,7 +667,7 @@ mod tests {
         let error = ORBIT.parse(&Input::Pair(0.0, 2.0)).unwrap_err();
         assert_eq!(
             error.to_string(),
-            "orbit must be in (-90, 90) degrees; this is 114.59155902616465 degrees"
+            "the orbit's pitch must be in (-90, 90) degrees; this is 114.59155902616465 degrees"
         );
         assert_eq!(OPACITY.parse(&Input::Number(0.5)), Ok(Parsed::Number(0.5)));
         assert_eq!(

@@ -36,11 +36,13 @@ use super::rules::{
 use crate::ir::{Color, Roots};
 use crate::tree16::{self, kept_before, Cell};
 
-/// Renders the picture. `progress` is called once per finished row.
+/// Renders the picture. `progress` is called once per finished row; a
+/// row that starts once `stopped` holds is left as the background.
 pub fn render<E, M>(
     prepared: &Prepared,
     make_evaluators: M,
     progress: &(dyn Fn() + Sync),
+    stopped: &(dyn Fn() -> bool + Sync),
 ) -> (Picture, RenderStats)
 where
     E: FieldEvaluator,
@@ -64,6 +66,9 @@ where
                 counts: RenderStats::default(),
             },
             |worker, (j, (colors, depths))| {
+                if stopped() {
+                    return RenderStats::default();
+                }
                 let before = worker.counts.clone();
                 let mut hits = 0;
                 for (i, (color, depth)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {

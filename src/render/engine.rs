@@ -39,7 +39,8 @@
 //!   reuses its buffers.
 
 use std::cell::Cell;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::builds::{BuildProgress, Builds, Built, Job};
@@ -298,10 +299,17 @@ impl Engine {
             Some(Err(error)) => {
                 self.notes.push(fall_back(error, self.backend)?);
                 self.gpu = None;
-                Ok(self.render_on_cpu(progress))
+                self.render_on_cpu(progress)
             }
-            None => Ok(self.render_on_cpu(progress)),
+            None => self.render_on_cpu(progress),
         }
+    }
+
+    /// Makes `stop`, once set from another thread, stop a CPU render
+    /// before its next row with [`EngineError::Stopped`]; `None` renders
+    /// to the end.
+    pub fn set_stop(&mut self, stop: Option<Arc<AtomicBool>>) {
+        self.renderer.set_stop(stop);
     }
 
     fn render_on_gpu(
@@ -325,7 +333,10 @@ impl Engine {
         Some(picture)
     }
 
-    fn render_on_cpu(&mut self, progress: &(dyn Fn(Progress) + Sync)) -> Picture {
+    fn render_on_cpu(
+        &mut self,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<Picture, EngineError> {
         let start = Instant::now();
         let total = u64::from(self.renderer.size().1);
         let done = AtomicU64::new(0);
@@ -337,8 +348,11 @@ impl Engine {
             });
         });
         self.render_time = start.elapsed();
+        if self.renderer.stopped() {
+            return Err(EngineError::Stopped);
+        }
         self.cpu_stats = Some(stats);
-        picture
+        Ok(picture)
     }
 
     /// The notes and warnings since the last call, oldest first: GPU

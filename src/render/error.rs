@@ -84,6 +84,8 @@ pub enum EngineError {
     Look(LookError),
     /// An override outside the settings table's limits.
     Setting(SettingError),
+    /// The render was asked to stop ([`super::Engine::set_stop`]).
+    Stopped,
 }
 
 impl std::fmt::Display for EngineError {
@@ -93,6 +95,7 @@ impl std::fmt::Display for EngineError {
             EngineError::Gpu(error) => error.fmt(f),
             EngineError::Look(error) => error.fmt(f),
             EngineError::Setting(error) => error.fmt(f),
+            EngineError::Stopped => f.write_str("the render was stopped"),
         }
     }
 }

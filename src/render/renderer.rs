@@ -11,6 +11,9 @@
 //! [`TreeScope::View`] a camera or rotation that moves a surface's
 //! hyperplane rebuilds its tree ([`Renderer::set_rays`]).
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
 use crate::ir::{Camera, Domain, Look, RenderSettings, Scene, ViewMode};
 use crate::tree16::{Slice, Tree16, TreeError};
 
@@ -43,6 +46,8 @@ pub struct Renderer {
     /// The look as the params make it, before the overrides.
     own_look: Look,
     overrides: Overrides,
+    /// Set from another thread to stop a CPU render before its next row.
+    stop: Option<Arc<AtomicBool>>,
 }
 
 impl Renderer {
@@ -109,6 +114,7 @@ impl Renderer {
             scene_settings: scene.render,
             own_look,
             overrides,
+            stop: None,
         })
     }
 
@@ -277,6 +283,7 @@ impl Renderer {
 
     /// Renders on the CPU; `progress` is called once per finished row.
     pub fn render_cpu(&self, progress: &(dyn Fn() + Sync)) -> (Picture, RenderStats) {
+        let stop = || self.stopped();
         cpu::render(
             &self.prepared,
             || {
@@ -287,7 +294,22 @@ impl Renderer {
                     .collect()
             },
             progress,
+            &stop,
         )
+    }
+
+    /// Makes `stop`, once set, stop every later CPU render before its
+    /// next row ([`Renderer::stopped`]); `None` renders to the end.
+    pub fn set_stop(&mut self, stop: Option<Arc<AtomicBool>>) {
+        self.stop = stop;
+    }
+
+    /// Whether the stop flag is set: a render under way leaves its
+    /// remaining rows uncast, and its picture is not the scene's.
+    pub fn stopped(&self) -> bool {
+        self.stop
+            .as_ref()
+            .is_some_and(|stop| stop.load(Ordering::Relaxed))
     }
 }
 

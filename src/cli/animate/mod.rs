@@ -22,8 +22,8 @@
 //! - `--mesh PATTERN` writes frame k's slice as a mesh too
 //!   ([`super::mesh`]); with no `-o`, the meshes are all it writes.
 
-mod output;
-mod pattern;
+pub mod output;
+pub mod pattern;
 
 use std::time::Instant;
 
@@ -309,7 +309,7 @@ fn frame_range(text: &str, frames: u64) -> Result<(u64, u64), String> {
 }
 
 /// Renders the animation the flags ask for; see the module doc.
-pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Failure> {
+pub(super) fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Failure> {
     let start = Instant::now();
     let plan = Plan::new(args, scene)?;
     let overrides = overrides(args)?;

@@ -24,7 +24,7 @@
 //! - An integer power is `iv_sqr` for a square and `iv_powi` otherwise,
 //!   which keep even powers tight across zero (`[-1, 2]^2 = [0, 4]`).
 
-use super::call;
+use super::{call, finite_f32};
 use crate::codegen::emit::{Expr, Language, Operand, Place, Scope, Split};
 use crate::ir::{BinaryOp, NodeId, UnaryOp};
 
@@ -113,7 +113,7 @@ fn bound(x: f32) -> String {
     } else if x == f32::NEG_INFINITY {
         "-frame.infinity".to_string()
     } else {
-        format!("{x:?}f")
+        format!("{}f", finite_f32(x))
     }
 }
 
@@ -137,11 +137,11 @@ mod tests {
     fn constants_beyond_f32_are_overflows_and_subnormals_move_out() {
         assert_eq!(
             interval_literal(1e300),
-            "vec2<f32>(3.4028235e38f, frame.infinity)"
+            "vec2<f32>(340282346638528859811704183484516925440.0f, frame.infinity)"
         );
         assert_eq!(
             interval_literal(f64::NEG_INFINITY),
-            "vec2<f32>(-frame.infinity, -3.4028235e38f)"
+            "vec2<f32>(-frame.infinity, -340282346638528859811704183484516925440.0f)"
         );
         assert_eq!(interval_literal(f64::NAN), "vec2<f32>(frame.not_a_number)");
         assert_eq!(f32_bounds(1e-40), (0.0, f32::MIN_POSITIVE));

@@ -31,7 +31,9 @@
 // interval: F is then undefined all over the box, so every answer holds.
 // Infinities come from `frame.infinity`, since WGSL cannot write them.
 
-const IV_MAX: f32 = 3.4028235e38f;
+// f32::MAX, exactly: its shortest decimal, 3.4028235e38, lies above it,
+// which Tint rejects as not representable.
+const IV_MAX: f32 = 340282346638528859811704183484516925440.0f;
 // The least normal float; below it a GPU may flush to zero.
 const IV_MIN_NORMAL: f32 = 0x1p-126f;
 // A computed bound below IV_TINY in magnitude becomes -+IV_NEAR_ZERO.

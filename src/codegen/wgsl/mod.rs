@@ -507,7 +507,7 @@ fn literal(c: f64) -> Expr {
         let sign = if f < 0.0 { "-" } else { "" };
         format!("{sign}frame.infinity")
     } else {
-        format!("{f:?}")
+        finite_f32(f)
     };
     if text.starts_with('-') {
         Expr::postfix(format!("({text})"))
@@ -516,9 +516,38 @@ fn literal(c: f64) -> Expr {
     }
 }
 
+/// The digits of f32::MAX, exactly.
+const F32_MAX_DIGITS: &str = "340282346638528859811704183484516925440.0";
+
+/// A finite f32 as WGSL digits that every WGSL compiler reads back to
+/// `f`: the shortest decimal that does, but for the largest magnitude,
+/// whose shortest decimal (3.4028235e38) lies above f32's range, which
+/// Tint rejects ("cannot be represented as 'f32'"); that one is written
+/// exactly.
+fn finite_f32(f: f32) -> String {
+    if f.abs() == f32::MAX {
+        let sign = if f < 0.0 { "-" } else { "" };
+        format!("{sign}{F32_MAX_DIGITS}")
+    } else {
+        format!("{f:?}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_largest_f32_is_written_exactly() {
+        assert_eq!(literal(f64::from(f32::MAX)).text, F32_MAX_DIGITS);
+        assert_eq!(F32_MAX_DIGITS.parse::<f32>(), Ok(f32::MAX));
+        assert_eq!(F32_MAX_DIGITS.parse::<f64>(), Ok(f64::from(f32::MAX)));
+        assert_eq!(
+            literal(-f64::from(f32::MAX)).text,
+            format!("(-{F32_MAX_DIGITS})")
+        );
+        assert_eq!(finite_f32(f32::MAX.next_down()), "3.4028233e38");
+    }
 
     #[test]
     fn literals_are_f32_and_never_start_with_a_minus() {

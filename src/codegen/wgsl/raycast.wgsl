@@ -354,9 +354,9 @@ fn view_cell(ray: Slabs, corner: vec4<f32>, side: vec4<f32>, coords: vec4<u32>, 
     let at_hi = (hi - ray.origin) * ray.inverse;
     let range = slab_range(ray, at_lo, at_hi);
     let above = ray.origin > mid;
-    let lower = select(max(at_lo, at_mid) >= vec4<f32>(range.x) & min(at_lo, at_mid) <= vec4<f32>(range.y),
+    let lower = select((max(at_lo, at_mid) >= vec4<f32>(range.x)) & (min(at_lo, at_mid) <= vec4<f32>(range.y)),
                        !above, ray.parallel);
-    let upper = select(max(at_mid, at_hi) >= vec4<f32>(range.x) & min(at_mid, at_hi) <= vec4<f32>(range.y),
+    let upper = select((max(at_mid, at_hi) >= vec4<f32>(range.x)) & (min(at_mid, at_hi) <= vec4<f32>(range.y)),
                        above, ray.parallel);
     var halves = select(0u, 0x5555u, lower.x) | select(0u, 0xaaaau, upper.x);
     halves &= select(0u, 0x3333u, lower.y) | select(0u, 0xccccu, upper.y);

@@ -26,7 +26,8 @@
 //!   the GPU backend's WGSL ray-cast shader, validated by naga
 //!   (`imp4c --emit wgsl`).
 //! - [`cli`]: the `imp4` and `imp4c` commands.
-//! - [`view`]: `imp4 view`, the interactive viewer.
+//! - [`view`]: `imp4 view`, the interactive viewer (its state, turns and
+//!   saved views also with `render` alone, for the browser playground).
 //!
 //! The method is explained in `docs/method.md` (interval arithmetic, the
 //! 16-tree, ray casting and Phong lighting in R^4); the language in
@@ -39,8 +40,14 @@
 //!   NRRD output, and [`mesh`]. It pulls in wgpu, naga, png, exr, stl_io,
 //!   ply-rs-bw and gltf-json.
 //! - `cli` (default, with `render`): [`cli`] and [`view`], the `imp4` and
-//!   `imp4c` commands, animations and the viewer. It pulls in clap,
-//!   indicatif, gif, egui, winit and notify.
+//!   `imp4c` commands, animations and the viewer's window. It pulls in
+//!   clap, indicatif, gif, egui, winit and notify.
+//!
+//! On `wasm32-unknown-unknown` (the browser playground, web/ and
+//! docs/web.md) imp4 builds with `render` alone: rayon falls back to the
+//! calling thread there, the checker runs on the calling thread, clocks
+//! read the browser's (`web_time`), and an import of a path is a located
+//! error, since the page has no file system.
 //!
 //! Without them imp4 is a library of the language, the IR, the gradient,
 //! the intervals, the tapes and the generated Rust: a crate that evaluates
@@ -86,7 +93,7 @@ pub mod span;
 pub mod stdlib;
 pub mod syntax;
 pub mod tree16;
-#[cfg(feature = "cli")]
+#[cfg(feature = "render")]
 pub mod view;
 
 pub use codegen::build;

@@ -35,10 +35,11 @@
 
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use glam::DVec4;
 use rayon::prelude::*;
+use web_time::Instant;
 
 use crate::eval::{PruneScratch, Scratch, Tape};
 use crate::interval::Interval;

@@ -36,8 +36,15 @@ pub fn read_source(path: &Path) -> io::Result<Vec<u8>> {
     read_at_most(path, MAX_FILE_BYTES)
 }
 
-/// [`read_source`] with a limit of `limit` bytes.
+/// [`read_source`] with a limit of `limit` bytes. In the browser there
+/// is no file system: an import of a path is a located error that says
+/// so (the standard library is embedded).
 fn read_at_most(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
+    if cfg!(target_arch = "wasm32") {
+        return Err(unreadable(Unreadable::Io(
+            "the browser has no file system: only the standard library can be imported".into(),
+        )));
+    }
     regular(&std::fs::metadata(path)?, limit)?;
     let mut options = OpenOptions::new();
     options.read(true);

@@ -85,6 +85,7 @@ pub const SUGGESTION_BUDGET: usize = 1_000_000;
 pub const MAX_SUGGESTED_LEN: usize = 64;
 /// The stack the checker runs on: deep enough for the parser's depth limit
 /// times the call-depth limit, whatever thread calls it.
+#[cfg(not(target_arch = "wasm32"))]
 const CHECKER_STACK_BYTES: usize = 256 << 20;
 
 /// The result of checking one scene file.
@@ -123,6 +124,8 @@ pub fn check_source(name: &str, text: &str) -> Checked {
     check_bytes(name, None, text.as_bytes())
 }
 
+/// The checker's deep recursions get a thread with a stack of their own.
+#[cfg(not(target_arch = "wasm32"))]
 fn check_bytes(name: &str, path: Option<&Path>, bytes: &[u8]) -> Checked {
     std::thread::scope(|scope| {
         std::thread::Builder::new()
@@ -133,6 +136,15 @@ fn check_bytes(name: &str, path: Option<&Path>, bytes: &[u8]) -> Checked {
             .join()
             .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
     })
+}
+
+/// The browser has no threads: the checker runs on the page's worker,
+/// whose wasm is linked with a large stack (`cargo xtask web`); a
+/// recursion past the browser's own call stack traps, and the page
+/// restarts the worker with the error (docs/web.md).
+#[cfg(target_arch = "wasm32")]
+fn check_bytes(name: &str, path: Option<&Path>, bytes: &[u8]) -> Checked {
+    check_on_this_thread(name, path, bytes)
 }
 
 fn check_on_this_thread(name: &str, path: Option<&Path>, bytes: &[u8]) -> Checked {

@@ -32,9 +32,10 @@ pub mod format;
 pub mod octree;
 pub mod qef;
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use glam::DVec3;
+use web_time::Instant;
 
 use crate::ir::{Look, Material, Scene};
 use crate::render::Frame;

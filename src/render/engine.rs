@@ -40,7 +40,9 @@
 
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use web_time::Instant;
 
 use super::builds::{BuildProgress, Builds, Built, Job};
 use super::camera::View;

@@ -46,9 +46,10 @@ pub use tiles::{
 };
 
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use glam::{DVec3, DVec4, Vec3};
+use web_time::Instant;
 
 use super::renderer::Renderer;
 use super::rules::{wgsl_options, Picture};

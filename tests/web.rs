@@ -10,6 +10,8 @@
 //! - a share link and the self-contained page (from file://, offline)
 //!   draw the same picture;
 //! - a drag on `#picture` shows reduced previews and turns the view;
+//! - a render past the page's budget (`?budget=2`) stops, says so, and
+//!   the page goes on with its scene;
 //! - Tint (Chromium's WGSL compiler, on SwiftShader) accepts both WGSL
 //!   modules of every example, the certified one included.
 //!
@@ -245,6 +247,14 @@ fn the_playground_in_chromium() {
     assert!(
         turned < 0.9,
         "the drag did not change the picture ({turned})"
+    );
+
+    let budget = &results["budget"];
+    assert_eq!(budget["stopped"], "stopped after 2 s", "{budget}");
+    assert!(budget["message"].as_str().unwrap().contains("stopped after 2 s"), "{budget}");
+    assert!(
+        fraction_within(&png(&budget["before"]), &png(&budget["after"])) >= 0.99,
+        "the page did not go on with its scene after the stop: {budget}"
     );
 
     let share = &results["share"];

@@ -5,14 +5,16 @@
 // goes on ("stopped after N s").
 import workerSource from './worker.bundle.txt';
 
-// What a check and a full picture may take before the worker is stopped.
-export const BUDGET_SECONDS = 60;
+// What a check and a full picture may take before the worker is stopped,
+// unless the page's address says `?budget=SECONDS` (1 to 600).
+export const DEFAULT_BUDGET_SECONDS = 60;
 
 export class Stopped extends Error {}
 
 export class Client {
-  constructor(wasm) {
+  constructor(wasm, budget) {
     this.wasm = wasm;
+    this.budget = budget;
     this.url = URL.createObjectURL(new Blob([workerSource], { type: 'text/javascript' }));
     this.next = 1;
     this.pending = new Map();
@@ -25,15 +27,21 @@ export class Client {
     this.worker = new Worker(this.url);
     this.worker.onmessage = (event) => this.answer(event.data);
     this.worker.onerror = (event) => this.failAll(`the worker failed: ${event.message}`);
-    const { examples } = await this.call('init', { wasm: this.wasm.slice(0) });
+    const { examples } = await this.post('init', { wasm: this.wasm.slice(0) });
     this.examples = examples;
     if (this.lastScene !== null) {
-      await this.call('setScene', { text: this.lastScene, keepView: false });
+      await this.post('setScene', { text: this.lastScene, keepView: false });
     }
     return examples;
   }
 
-  call(op, args = {}, budget = BUDGET_SECONDS) {
+  // A call, after the restart under way, if any.
+  async call(op, args = {}) {
+    if (this.restarting) await this.restarting.catch(() => {});
+    return this.post(op, args);
+  }
+
+  post(op, args, budget = this.budget) {
     const id = this.next++;
     return new Promise((resolve, reject) => {
       const timer = setTimeout(() => this.stop(id, budget), budget * 1000);
@@ -67,7 +75,9 @@ export class Client {
   restart(message) {
     this.worker.terminate();
     this.failAll(message);
-    this.restarting = this.start();
+    this.restarting = this.start().finally(() => {
+      this.restarting = null;
+    });
   }
 
   failAll(message) {

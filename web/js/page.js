@@ -3,7 +3,7 @@
 // share links, downloads, and the embedding API `window.imp4`. All the
 // work is the wasm's, in a worker (client.js); this file only wires it.
 import css from './page.css';
-import { Client, Stopped, BUDGET_SECONDS } from './client.js';
+import { Client, Stopped, DEFAULT_BUDGET_SECONDS } from './client.js';
 import { makeEditor, setText, markDiagnostics } from './editor.js';
 import { encodeScene, decodeScene, linked, MAX_LINK_CHARS } from './share.js';
 
@@ -433,7 +433,7 @@ async function main() {
   layout();
   const wasm = await loadWasm();
   window.__imp4_wasm = wasm;
-  client = new Client(wasm);
+  client = new Client(wasm, budgetSeconds());
   const examples = await client.start();
   ui.examples.replaceChildren(...examples.map(([name]) => el('option', { value: name, textContent: name })));
   editor = makeEditor(ui.editorPane, '', edited);
@@ -447,6 +447,11 @@ async function main() {
     setText(editor, first.text);
     await setScene(first.text, false);
   }
+}
+
+function budgetSeconds() {
+  const asked = Number(new URLSearchParams(location.search).get('budget'));
+  return asked >= 1 && asked <= 600 ? asked : DEFAULT_BUDGET_SECONDS;
 }
 
 // The page's one line on the backend: the CPU, in wasm, and why.
@@ -474,7 +479,12 @@ window.imp4 = {
   },
   async render(size = {}) {
     await ready;
-    return picturePng(await renderPng(size));
+    try {
+      return picturePng(await renderPng(size));
+    } catch (error) {
+      say(String(error.message || error));
+      throw error;
+    }
   },
   async set(name, value) {
     await ready;
@@ -495,5 +505,5 @@ window.imp4 = {
     return shown.share;
   },
   standalone,
-  budgetSeconds: BUDGET_SECONDS,
+  budgetSeconds,
 };

@@ -144,6 +144,20 @@ const canvasPixels = (page) =>
   };
   await shared.page.close();
 
+  // A render past the budget stops, says so, and the page goes on.
+  const bounded = await open(context, `${site}?example=hypersphere&budget=2`);
+  const beforeStop = savePng('budget-before.png', await render(bounded.page, { width: 96, height: 72 }));
+  const stopped = await bounded.page.evaluate(() =>
+    window.imp4.render({ width: 4096, height: 4096 }).then(() => 'drawn', (error) => String(error.message)),
+  );
+  results.budget = {
+    stopped,
+    message: await bounded.page.evaluate(() => document.getElementById('message').textContent),
+    after: savePng('budget-after.png', await render(bounded.page, { width: 96, height: 72 })),
+    before: beforeStop,
+  };
+  await bounded.page.close();
+
   // The self-contained page, from file://, with the network off.
   const html = await page.evaluate(() => window.imp4.standalone());
   const file = out('standalone.html');

@@ -52,10 +52,9 @@ fn chromium() -> PathBuf {
 
 /// What the test needs and this machine lacks, if anything.
 fn missing_tool() -> Option<String> {
-    let sysroot = Command::new("rustc")
-        .args(["--print", "sysroot"])
-        .output()
-        .ok()?;
+    let Ok(sysroot) = Command::new("rustc").args(["--print", "sysroot"]).output() else {
+        return Some("rustc".into());
+    };
     let sysroot = String::from_utf8_lossy(&sysroot.stdout).trim().to_string();
     if !Path::new(&sysroot)
         .join("lib/rustlib/wasm32-unknown-unknown")
@@ -251,7 +250,13 @@ fn the_playground_in_chromium() {
 
     let budget = &results["budget"];
     assert_eq!(budget["stopped"], "stopped after 2 s", "{budget}");
-    assert!(budget["message"].as_str().unwrap().contains("stopped after 2 s"), "{budget}");
+    assert!(
+        budget["message"]
+            .as_str()
+            .unwrap()
+            .contains("stopped after 2 s"),
+        "{budget}"
+    );
     assert!(
         fraction_within(&png(&budget["before"]), &png(&budget["after"])) >= 0.99,
         "the page did not go on with its scene after the stop: {budget}"

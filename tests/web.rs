@@ -153,7 +153,7 @@ fn the_playground_in_chromium() {
                 .arg(format!("examples/{name}.imp4"))
                 .args(["--backend", "cpu", "--width", &width.to_string()])
                 .args(["--height", &height.to_string(), "-o"])
-                .arg(&reference),
+                .arg(reference),
             "imp4c",
         );
         compare
@@ -180,7 +180,7 @@ fn the_playground_in_chromium() {
     run(
         Command::new("node")
             .arg(root().join("web/tests/browser.mjs"))
-            .arg(&job_path),
+            .arg(job_path),
         "web/tests/browser.mjs",
     );
     let results: Value =
@@ -214,7 +214,7 @@ fn the_playground_in_chromium() {
     assert_eq!(broken_seen["good"]["ok"], true, "{broken_seen}");
     assert_eq!(broken_seen["broken"]["ok"], false, "{broken_seen}");
     let folder = tempfile::tempdir().unwrap();
-    std::fs::write(folder.path().join("scene.imp4"), &broken).unwrap();
+    std::fs::write(folder.path().join("scene.imp4"), broken).unwrap();
     let check = Command::new(env!("CARGO_BIN_EXE_imp4"))
         .args(["check", "--format", "json", "scene.imp4"])
         .current_dir(folder.path())

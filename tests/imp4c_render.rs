@@ -140,17 +140,7 @@ fn bad_flags_exit_2_before_any_work() {
         (&["--samples", "0"], "--samples"),
         (&["-o", "/nonexistent-folder/x.png"], "cannot write"),
     ];
-    for (flags, message) in cases {
-        let mut args = vec![scene.as_str()];
-        args.extend_from_slice(flags);
-        let output = imp4c(&args, dir.path());
-        assert_eq!(output.status.code(), Some(2), "{flags:?}");
-        assert!(
-            stderr(&output).contains(message),
-            "{flags:?}: {}",
-            stderr(&output)
-        );
-    }
+    common::cli::assert_usage_errors(&scene, cases, dir.path());
     assert!(!dir.path().join("hypersphere.png").exists());
 }
 

@@ -4,20 +4,19 @@
 //! manifold and outward, and every format read back by a reader imp4
 //! did not write (stl_io, ply-rs-bw, gltf, tobj).
 
-use std::collections::HashMap;
 use std::f64::consts::PI;
-use std::process::Output;
 
 use glam::{DVec3, DVec4};
 use imp4::ir::Scene;
-use imp4::mesh::contour::CROSSING_MARGIN;
+use imp4::mesh::contour::{Geometry, CROSSING_MARGIN};
 use imp4::mesh::{slice_mesh, MeshOptions, SliceMesh};
 use imp4::render::image::srgb_encode;
 use imp4::render::Frame;
 
 mod common;
 
-use common::imp4c;
+use common::cli::{imp4c, stderr};
+use common::mesh::{components, self_intersections, Component};
 
 fn example(name: &str) -> Scene {
     let path = common::root().join("examples").join(name);
@@ -45,101 +44,22 @@ fn mesh(scene: &Scene, sets: &[(&str, f64)], depth: u32) -> SliceMesh {
     slice_mesh(scene, &params, &look, options).unwrap()
 }
 
-/// One connected piece of a closed mesh.
-#[derive(Debug)]
-struct Component {
-    euler: i64,
-    volume: f64,
+/// The mesh's components, after checking that it is closed, manifold,
+/// outward and free of self-intersections.
+fn closed_pieces(geometry: &Geometry) -> Vec<Component> {
+    checked_pieces(&geometry.positions, &geometry.triangles)
 }
 
-/// Checks that the mesh is closed, manifold and consistently oriented
-/// with no degenerate triangle, and returns its components.
-fn components(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<Component> {
-    // Each directed edge once, and its reverse once: every edge has two
-    // triangles, walked in opposite directions.
-    let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
-    for (i, t) in triangles.iter().enumerate() {
-        let [a, b, c] = t.map(|v| positions[v as usize]);
-        assert!(
-            (b - a).cross(c - a).length() > 0.0,
-            "triangle {i} {t:?} is degenerate"
-        );
-        for k in 0..3 {
-            let edge = (t[k], t[(k + 1) % 3]);
-            assert!(edge.0 != edge.1, "triangle {i} repeats a vertex");
-            let before = directed.insert(edge, i);
-            assert!(
-                before.is_none(),
-                "edge {edge:?} is walked twice the same way"
-            );
-        }
-    }
-    for &(a, b) in directed.keys() {
-        assert!(
-            directed.contains_key(&(b, a)),
-            "edge ({a}, {b}) borders a hole"
-        );
-    }
-    // Each vertex's link (the far edges of its triangles) is one cycle.
-    let mut link: HashMap<u32, Vec<(u32, u32)>> = HashMap::new();
-    for t in triangles {
-        for k in 0..3 {
-            link.entry(t[k])
-                .or_default()
-                .push((t[(k + 1) % 3], t[(k + 2) % 3]));
-        }
-    }
-    for (v, edges) in &link {
-        let next: HashMap<u32, u32> = edges.iter().copied().collect();
-        assert_eq!(next.len(), edges.len(), "vertex {v}'s link branches");
-        let (start, mut at) = (edges[0].0, edges[0].1);
-        let mut steps = 1;
-        while at != start {
-            at = next[&at];
-            steps += 1;
-        }
-        assert_eq!(
-            steps,
-            edges.len(),
-            "vertex {v} is pinched: its link is several cycles"
-        );
-    }
-    // Components by union-find over triangles' vertices.
-    let mut parent: Vec<u32> = (0..positions.len() as u32).collect();
-    fn find(parent: &mut [u32], mut v: u32) -> u32 {
-        while parent[v as usize] != v {
-            parent[v as usize] = parent[parent[v as usize] as usize];
-            v = parent[v as usize];
-        }
-        v
-    }
-    for t in triangles {
-        for k in 1..3 {
-            let (a, b) = (find(&mut parent, t[0]), find(&mut parent, t[k]));
-            parent[a as usize] = b;
-        }
-    }
-    let mut by_root: HashMap<u32, (i64, i64, f64)> = HashMap::new();
-    let used: std::collections::BTreeSet<u32> = triangles.iter().flatten().copied().collect();
-    for &v in &used {
-        by_root.entry(find(&mut parent, v)).or_default().0 += 1;
-    }
-    for t in triangles {
-        let entry = by_root.entry(find(&mut parent, t[0])).or_default();
-        let [a, b, c] = t.map(|v| positions[v as usize]);
-        entry.1 += 1;
-        entry.2 += a.dot(b.cross(c)) / 6.0;
-    }
-    let mut out: Vec<Component> = by_root
-        .into_values()
-        .map(|(v, f, volume)| Component {
-            // Every edge has two triangles: E = 3F / 2.
-            euler: v - 3 * f / 2 + f,
-            volume,
-        })
-        .collect();
-    out.sort_by(|a, b| a.volume.total_cmp(&b.volume));
-    out
+fn checked_pieces(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<Component> {
+    let pieces = components(positions, triangles);
+    let crossing = self_intersections(positions, triangles);
+    assert!(
+        crossing.is_empty(),
+        "{} pairs of triangles intersect, the first {:?}",
+        crossing.len(),
+        &crossing[..crossing.len().min(5)]
+    );
+    pieces
 }
 
 /// The closest point of triangle abc to p (Ericson, Real-Time Collision
@@ -210,7 +130,7 @@ fn the_hypersphere_s_slice_is_a_ball_of_its_volume_within_a_cell() {
         let geometry = &surface.geometry;
         let h = surface.stats.cell_size;
         let r = (1.0f64 - shift * shift).sqrt();
-        let pieces = components(&geometry.positions, &geometry.triangles);
+        let pieces = closed_pieces(geometry);
         assert_eq!(pieces.len(), 1, "{pieces:?}");
         assert_eq!(pieces[0].euler, 2, "a sphere");
         let expected = 4.0 / 3.0 * PI * r.powi(3);
@@ -283,58 +203,114 @@ surface cube {
 camera { from = (0, 0, 0, 4); to = (0, 0, 0, 0); up = (0, 1, 0, 0); over = (0, 0, 1, 0); }
 "#;
 
+/// Where the slice's point `p` is in the tesseract's own coordinates
+/// (x, y, w): the slice is its z = 0, the cube [-0.8, 0.8]^3.
+fn in_cube(scene: &Scene, params: &[f64], p: DVec3) -> DVec3 {
+    let look = scene.look(params).unwrap();
+    let frame = Frame::new(&look.camera);
+    let world = look.camera.to + p.x * frame.right + p.y * frame.up + p.z * frame.back;
+    let q = look.rotations[0].transpose() * world;
+    assert!(q.z.abs() < 1e-12, "{q} is off the slice");
+    DVec3::new(q.x, q.y, q.w)
+}
+
+/// The faces of the cube [-0.8, 0.8]^3 that `c` lies on, within `tolerance`,
+/// as bits: 2 a + (1 if c_a = 0.8).
+fn faces_of(c: DVec3, tolerance: f64) -> u32 {
+    let within = (0..3).all(|a| c[a].abs() <= 0.8 + tolerance);
+    (0..3)
+        .flat_map(|a| [(a, -1.0), (a, 1.0)])
+        .enumerate()
+        .filter(|&(_, (a, side))| within && (c[a] - side * 0.8).abs() <= tolerance)
+        .fold(0, |bits, (k, _)| bits | 1 << k)
+}
+
 #[test]
-fn the_tesseract_s_slice_is_a_cube_with_flat_faces_and_sharp_edges() {
+fn the_tesseract_s_slice_is_a_cube_with_flat_faces_and_sharp_edges_and_corners() {
     let scene = common::scene_of(CUBE);
-    let params = scene.default_params();
-    let mesh = mesh(&scene, &[], 5);
-    let geometry = &mesh.surfaces[0].geometry;
-    let pieces = components(&geometry.positions, &geometry.triangles);
-    assert_eq!(pieces.len(), 1);
-    assert_eq!(pieces[0].euler, 2);
-    // Every vertex on the cube: the crossings within CROSSING_MARGIN of a
-    // cell (a crossing that near a grid corner is moved off it), the
-    // cells' vertices within a sixteenth of a cell.
-    let h = mesh.surfaces[0].stats.cell_size;
-    let tolerance = 2.0 * CROSSING_MARGIN * h;
-    let f = |p: DVec3| field_at(&scene, &params, 0, p);
-    for p in &geometry.positions {
-        assert!(f(*p).abs() < h / 16.0, "{p}: F = {}", f(*p));
-    }
-    let on_cube = geometry
-        .positions
-        .iter()
-        .filter(|p| f(**p).abs() < tolerance);
-    assert!(on_cube.count() + 4 >= geometry.positions.len());
-    // Sharp edges: a triangle whose centroid is on the cube lies in one
-    // face, while a bevelled edge's triangles have their centroids about
-    // a fifth of a cell inside. Nearly all lie in a face, and the volume
-    // is the cube's to within a tenth of what bevelling every edge (a
-    // triangle of legs h / 2 along each of the 12 edges) would take away.
-    let bevelled = geometry
-        .triangles
-        .iter()
-        .filter(|t| {
-            let c = t
-                .map(|i| geometry.positions[i as usize])
+    for (turn, depth) in [(20.0, 5), (20.0, 6), (37.0, 5), (61.0, 6)] {
+        let sets = [("turn", turn * PI / 180.0)];
+        let params = params(&scene, &sets);
+        let mesh = mesh(&scene, &sets, depth);
+        let geometry = &mesh.surfaces[0].geometry;
+        let at = format!("turn {turn}deg, depth {depth}");
+        let pieces = closed_pieces(geometry);
+        assert_eq!(pieces.len(), 1, "{at}");
+        assert_eq!(pieces[0].euler, 2, "{at}");
+        // A crossing is within CROSSING_MARGIN of its edge of the surface
+        // (moved off a grid corner it nearly meets); a cell's vertex on it.
+        let h = mesh.surfaces[0].stats.cell_size;
+        let tolerance = 2.0 * CROSSING_MARGIN * h;
+        let cube: Vec<DVec3> = geometry
+            .positions
+            .iter()
+            .map(|p| in_cube(&scene, &params, *p))
+            .collect();
+        let faces: Vec<u32> = cube.iter().map(|c| faces_of(*c, tolerance)).collect();
+        for (c, f) in cube.iter().zip(&faces) {
+            assert!(*f != 0, "{at}: vertex {c} is off the cube");
+        }
+        // Flat faces and sharp edges: every triangle lies in one face, so
+        // none cuts across an edge or a corner.
+        for t in &geometry.triangles {
+            let common = t.iter().fold(!0, |bits, &v| bits & faces[v as usize]);
+            assert!(
+                common != 0,
+                "{at}: triangle {:?} is in no face of the cube",
+                t.map(|v| cube[v as usize])
+            );
+        }
+        // Each of the 12 edges is covered by mesh edges on it, end to end,
+        // and each corner is a vertex.
+        let mut on_edge = [0.0f64; 12];
+        for t in &geometry.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+                let both = faces[a] & faces[b];
+                for (e, length) in on_edge.iter_mut().enumerate() {
+                    // Edge e runs along axis e / 4, its other two axes at
+                    // the signs of bits 0 and 1 of e % 4.
+                    let axis = e / 4;
+                    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                    let bit = |a: usize, side: usize| 1u32 << (2 * a + side);
+                    let wanted = bit(u, e & 1) | bit(v, e >> 1 & 1);
+                    if both & wanted == wanted {
+                        // Each mesh edge is walked by two triangles.
+                        *length += 0.5 * (cube[a] - cube[b]).length();
+                    }
+                }
+            }
+        }
+        for (e, length) in on_edge.iter().enumerate() {
+            assert!(
+                (length - 1.6).abs() < 1e-6,
+                "{at}: cube edge {e} has {length} of 1.6 in mesh edges"
+            );
+        }
+        for corner in 0..8 {
+            let exact = DVec3::new(
+                if corner & 1 == 0 { -0.8 } else { 0.8 },
+                if corner & 2 == 0 { -0.8 } else { 0.8 },
+                if corner & 4 == 0 { -0.8 } else { 0.8 },
+            );
+            let nearest = cube
                 .iter()
-                .sum::<DVec3>()
-                / 3.0;
-            f(c).abs() > tolerance
-        })
-        .count();
-    let all = geometry.triangles.len();
-    assert!(
-        bevelled * 50 < all,
-        "{bevelled} of {all} triangles off the faces"
-    );
-    let side: f64 = 1.6;
-    let all_bevelled = 12.0 * side * h * h / 8.0;
-    let missing = side.powi(3) - pieces[0].volume;
-    assert!(
-        missing.abs() < all_bevelled / 10.0,
-        "{missing} of {all_bevelled}"
-    );
+                .map(|c| (*c - exact).length())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest < 1e-9,
+                "{at}: corner {exact} is {nearest} from a vertex"
+            );
+        }
+        // With every vertex within `tolerance` of its faces, the volume is
+        // within the area times it.
+        let missing = 1.6f64.powi(3) - pieces[0].volume;
+        let bound = 6.0 * 1.6 * 1.6 * tolerance;
+        assert!(
+            missing.abs() < bound,
+            "{at}: the volume is off by {missing}"
+        );
+    }
 }
 
 #[test]
@@ -351,7 +327,7 @@ camera { from = (0, 0, 0, 4); to = (0, 0, 0, 0); up = (0, 1, 0, 0); over = (0, 0
     let mesh = mesh(&scene, &[], 6);
     let geometry = &mesh.surfaces[0].geometry;
     let h = mesh.surfaces[0].stats.cell_size;
-    let pieces = components(&geometry.positions, &geometry.triangles);
+    let pieces = closed_pieces(geometry);
     assert_eq!(pieces.len(), 1);
     assert_eq!(pieces[0].euler, 2);
     // The ball less the cap x < -0.5 (height 0.5).
@@ -376,7 +352,7 @@ fn the_duocylinder_s_slice_has_the_volume_of_its_two_cylinders() {
     let s = 0.8f64;
     let mesh = mesh(&scene, &[("second", s)], 7);
     let geometry = &mesh.surfaces[0].geometry;
-    let pieces = components(&geometry.positions, &geometry.triangles);
+    let pieces = closed_pieces(geometry);
     assert_eq!(pieces.len(), 1);
     assert_eq!(pieces[0].euler, 2);
     // The slice z = 0 of the duocylinder turned 45deg in xz: with X along
@@ -402,7 +378,7 @@ fn the_ditorus_at_tilt_0_slices_into_two_tori() {
     let scene = example("ditorus.imp4");
     let mesh = mesh(&scene, &[("tilt", 0.0)], 7);
     let geometry = &mesh.surfaces[0].geometry;
-    let pieces = components(&geometry.positions, &geometry.triangles);
+    let pieces = closed_pieces(geometry);
     assert_eq!(pieces.len(), 2, "{pieces:?}");
     for piece in &pieces {
         assert_eq!(piece.euler, 0, "a torus: {pieces:?}");
@@ -419,7 +395,7 @@ fn the_tiger_s_slices_are_closed_and_manifold_on_the_surface() {
         assert_eq!(mesh.surfaces.len(), 2);
         for (index, surface) in mesh.surfaces.iter().enumerate() {
             let geometry = &surface.geometry;
-            let pieces = components(&geometry.positions, &geometry.triangles);
+            let pieces = closed_pieces(geometry);
             assert!(!pieces.is_empty(), "{} at r = {r}", surface.name);
             assert!(pieces.iter().all(|p| p.volume > 0.0), "{pieces:?}");
             let h = surface.stats.cell_size;
@@ -466,25 +442,13 @@ fn a_mesh_is_the_same_on_every_run() {
 
 // The files, read back.
 
-fn example_path(name: &str) -> String {
-    common::root()
-        .join("examples")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
 #[test]
 fn every_format_reads_back_with_another_reader() {
     let dir = tempfile::tempdir().unwrap();
     let scene = example("tiger.imp4");
     let expected = mesh(&scene, &[], 5);
     let (vertices, triangles) = (expected.vertices(), expected.triangles());
-    let scene_path = example_path("tiger.imp4");
+    let scene_path = common::cli::example("tiger.imp4");
     for name in ["t.stl", "t.obj", "t.ply", "t.glb"] {
         let output = imp4c(
             &[&scene_path, "--mesh", name, "--mesh-depth", "5"],
@@ -508,8 +472,15 @@ fn every_format_reads_back_with_another_reader() {
         .iter()
         .map(|f| f.vertices.map(|v| v as u32))
         .collect();
-    let pieces = components(&welded, &faces);
-    assert!(pieces.iter().all(|p| p.volume > 0.0));
+    // Each surface closed, manifold and free of self-intersections once
+    // welded in f32 (the two surfaces overlap in space, as their solids do).
+    let mut first = 0;
+    for surface in &expected.surfaces {
+        let count = surface.geometry.triangles.len();
+        let pieces = checked_pieces(&welded, &faces[first..first + count]);
+        assert!(pieces.iter().all(|p| p.volume > 0.0));
+        first += count;
+    }
 
     // PLY: ply-rs-bw's parser, with the colours in 8-bit sRGB.
     let mut file = std::io::BufReader::new(std::fs::File::open(dir.path().join("t.ply")).unwrap());
@@ -614,7 +585,7 @@ camera { from = (0, 0, 0, 4); to = (0, 0, 0, 0); up = (0, 1, 0, 0); over = (0, 0
 #[test]
 fn bad_mesh_flags_are_usage_errors_before_any_work() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = example_path("hypersphere.imp4");
+    let scene = common::cli::example("hypersphere.imp4");
     let cases: [(&[&str], &str); 4] = [
         (&["--mesh", "out.dae"], "stl, obj, ply or glb"),
         (
@@ -627,28 +598,23 @@ fn bad_mesh_flags_are_usage_errors_before_any_work() {
         ),
         (&["--mesh-depth", "5"], "--mesh-depth needs --mesh"),
     ];
-    for (flags, message) in cases {
-        let mut args = vec![scene.as_str()];
-        args.extend(flags);
-        let output = imp4c(&args, dir.path());
-        assert_eq!(output.status.code(), Some(2), "{flags:?}");
-        assert!(
-            stderr(&output).contains(message),
-            "{flags:?}: {}",
-            stderr(&output)
-        );
-        assert_eq!(
-            std::fs::read_dir(dir.path()).unwrap().count(),
-            0,
-            "{flags:?}"
-        );
-    }
+    common::cli::assert_usage_errors(&scene, &cases, dir.path());
+    // Nothing written, not even a temporary file.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+/// The bounds of the first mesh in a GLB file, as the gltf crate reads them.
+fn first_bounds(path: &std::path::Path) -> gltf::mesh::Bounds<[f32; 3]> {
+    let gltf = gltf::Gltf::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    let mesh = gltf.document.meshes().next().expect("a mesh");
+    let primitive = mesh.primitives().next().expect("a primitive");
+    primitive.bounding_box()
 }
 
 #[test]
 fn set_and_verbose_report_the_cells_and_the_ambiguous_ones() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = example_path("hypersphere.imp4");
+    let scene = common::cli::example("hypersphere.imp4");
     let output = imp4c(
         &[
             &scene,
@@ -670,16 +636,7 @@ fn set_and_verbose_report_the_cells_and_the_ambiguous_ones() {
     assert!(text.contains("ambiguous (certified roots)"), "{text}");
     // No -o: the mesh alone.
     assert!(!dir.path().join("hypersphere.png").exists());
-    let gltf = gltf::Gltf::from_slice(&std::fs::read(dir.path().join("b.glb")).unwrap()).unwrap();
-    let positions = gltf
-        .document
-        .meshes()
-        .next()
-        .unwrap()
-        .primitives()
-        .next()
-        .unwrap();
-    let bounds = positions.bounding_box();
+    let bounds = first_bounds(&dir.path().join("b.glb"));
     // A ball of radius 0.8 at the origin.
     for a in 0..3 {
         assert!((bounds.max[a] - 0.8).abs() < 0.01 && (bounds.min[a] + 0.8).abs() < 0.01);
@@ -689,7 +646,7 @@ fn set_and_verbose_report_the_cells_and_the_ambiguous_ones() {
 #[test]
 fn an_animation_writes_one_mesh_a_frame_of_its_range() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = example_path("hypersphere.imp4");
+    let scene = common::cli::example("hypersphere.imp4");
     let output = imp4c(
         &[
             &scene,
@@ -746,15 +703,194 @@ fn the_viewer_s_export_numbers_its_meshes_with_the_saved_views() {
     assert_eq!(first, dir.path().join("ball-view-002.glb"));
     let second = export.write().unwrap();
     assert_eq!(second, dir.path().join("ball-view-003.glb"));
-    let gltf = gltf::Gltf::from_slice(&std::fs::read(&first).unwrap()).unwrap();
-    let primitive = gltf
-        .document
-        .meshes()
-        .next()
-        .unwrap()
-        .primitives()
-        .next()
-        .unwrap();
-    let top = primitive.bounding_box().max[1];
+    let top = first_bounds(&first).max[1];
     assert!((top - 0.8).abs() < 0.01, "{top}");
+}
+
+/// The Python that has trimesh: `IMP4_TRIMESH_PYTHON` (a venv's, as CI
+/// sets it) or `python3`; `None`, said loudly, where it lacks trimesh,
+/// unless `IMP4_REQUIRE_TRIMESH=1` (CI) makes that a failure.
+fn python_with_trimesh() -> Option<String> {
+    let python = std::env::var("IMP4_TRIMESH_PYTHON").unwrap_or_else(|_| "python3".into());
+    let found = std::process::Command::new(&python)
+        .args(["-c", "import trimesh"])
+        .output();
+    let why = match &found {
+        Ok(output) if output.status.success() => return Some(python),
+        Ok(output) => stderr(output),
+        Err(error) => error.to_string(),
+    };
+    let why = format!("{python} cannot import trimesh: {}", why.trim());
+    if std::env::var_os("IMP4_REQUIRE_TRIMESH").is_some_and(|v| v == "1") {
+        panic!("IMP4_REQUIRE_TRIMESH=1, but {why}");
+    }
+    eprintln!(
+        "SKIPPED: trimesh's reading of the mesh files: {why}; set IMP4_TRIMESH_PYTHON to a \
+         Python with trimesh (.ci/run makes one)"
+    );
+    None
+}
+
+#[test]
+fn trimesh_reads_every_format_closed_with_its_volume_and_colours() {
+    let Some(python) = python_with_trimesh() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    // A ball of radius 0.8 (one surface), and the tiger's two surfaces.
+    let cases = [("hypersphere.imp4", "shift=0.6"), ("tiger.imp4", "r=0.4")];
+    for (name, set) in cases {
+        let (param, value) = set.split_once('=').unwrap();
+        let scene = example(name);
+        let expected = mesh(&scene, &[(param, value.parse().unwrap())], 6);
+        let volumes: Vec<f64> = expected
+            .surfaces
+            .iter()
+            .map(|s| closed_pieces(&s.geometry).iter().map(|p| p.volume).sum())
+            .collect();
+        let stem = name.trim_end_matches(".imp4");
+        let files = ["stl", "obj", "ply", "glb"].map(|ext| format!("{stem}.{ext}"));
+        for file in &files {
+            let output = imp4c(
+                &[
+                    &common::cli::example(name),
+                    "--mesh",
+                    file,
+                    "--mesh-depth",
+                    "6",
+                    "--set",
+                    set,
+                ],
+                dir.path(),
+            );
+            assert!(output.status.success(), "{file}: {}", stderr(&output));
+        }
+        let script = common::root().join("tests/read_with_trimesh.py");
+        let output = std::process::Command::new(&python)
+            .arg(script)
+            .args(&files)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "trimesh: {}", stderr(&output));
+        let text = String::from_utf8(output.stdout).unwrap();
+        let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split('\t').collect()).collect();
+        for file in &files {
+            let read: Vec<&Vec<&str>> = rows.iter().filter(|r| r[0] == file).collect();
+            // STL has one solid for all surfaces; the others one mesh each.
+            let one_solid = file.ends_with(".stl") || file.ends_with(".ply");
+            let meshes = if one_solid {
+                1
+            } else {
+                expected.surfaces.len()
+            };
+            assert_eq!(read.len(), meshes, "{file}: {read:?}");
+            let total: f64 = read.iter().map(|r| r[4].parse::<f64>().unwrap()).sum();
+            let want: f64 = volumes.iter().sum();
+            assert!(
+                (total - want).abs() < 1e-4 * want,
+                "{file}: trimesh's volume {total}, imp4's {want}"
+            );
+            for row in &read {
+                assert_eq!(row[2..4], ["True", "True"], "{file}: {row:?} is not closed");
+                if one_solid && file.ends_with(".stl") {
+                    continue;
+                }
+                // The surface's colour, as the format stores it: sRGB
+                // vertex colours in PLY, linear in the OBJ's and GLB's
+                // materials (trimesh reads both as 0-255).
+                let surface = match one_solid {
+                    true => &expected.surfaces[0],
+                    false => {
+                        let name = row[1];
+                        expected
+                            .surfaces
+                            .iter()
+                            .find(|s| name.starts_with(&s.name))
+                            .unwrap_or_else(|| panic!("{file}: a mesh {name}"))
+                    }
+                };
+                let diffuse = surface.material.diffuse.as_vec3().to_array().map(f64::from);
+                let stored = match file.ends_with(".ply") {
+                    true => diffuse.map(srgb_encode),
+                    false => diffuse,
+                };
+                let read: Vec<f64> = row[6].split(' ').map(|c| c.parse().unwrap()).collect();
+                for (got, want) in read.iter().zip(stored) {
+                    assert!(
+                        (got - 255.0 * want).abs() <= 1.0,
+                        "{file}: {} read colour {read:?} for {stored:?}",
+                        surface.name
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_intersection_check_finds_crossing_overlapping_and_folded_triangles() {
+    let p = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+    // An octahedron: closed, nothing meets.
+    let octahedron = [
+        p(1.0, 0.0, 0.0),
+        p(-1.0, 0.0, 0.0),
+        p(0.0, 1.0, 0.0),
+        p(0.0, -1.0, 0.0),
+        p(0.0, 0.0, 1.0),
+        p(0.0, 0.0, -1.0),
+    ];
+    let faces = [
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    assert!(self_intersections(&octahedron, &faces).is_empty());
+    assert_eq!(components(&octahedron, &faces).len(), 1);
+    // Two triangles with no vertex in common, one through the other.
+    let crossing = [
+        p(0.0, 0.0, 0.0),
+        p(1.0, 0.0, 0.0),
+        p(0.0, 1.0, 0.0),
+        p(0.2, 0.2, -0.5),
+        p(0.2, 0.2, 0.5),
+        p(0.9, 0.9, 0.0),
+    ];
+    assert_eq!(
+        self_intersections(&crossing, &[[0, 1, 2], [3, 4, 5]]),
+        [(0, 1)]
+    );
+    // One vertex in common: in one plane, overlapping; across planes,
+    // the second through the first; and apart.
+    let fan = [
+        p(0.0, 0.0, 0.0),
+        p(1.0, 0.0, 0.0),
+        p(0.0, 1.0, 0.0),
+        p(1.0, 1.0, 0.0),
+        p(1.0, 0.2, 0.5),
+        p(0.2, 1.0, -0.5),
+        p(-1.0, 0.0, 0.0),
+        p(0.0, -1.0, 0.0),
+    ];
+    assert_eq!(self_intersections(&fan, &[[0, 1, 2], [0, 3, 2]]), [(0, 1)]);
+    assert_eq!(self_intersections(&fan, &[[0, 1, 2], [0, 4, 5]]), [(0, 1)]);
+    assert!(self_intersections(&fan, &[[0, 1, 2], [0, 6, 7]]).is_empty());
+    // Across an edge: folded onto each other, and opened flat.
+    let hinge = [
+        p(0.0, 0.0, 0.0),
+        p(1.0, 0.0, 0.0),
+        p(0.3, 1.0, 0.0),
+        p(0.6, 0.8, 0.0),
+        p(0.6, -0.8, 0.0),
+    ];
+    assert_eq!(
+        self_intersections(&hinge, &[[0, 1, 2], [1, 0, 3]]),
+        [(0, 1)]
+    );
+    assert!(self_intersections(&hinge, &[[0, 1, 2], [1, 0, 4]]).is_empty());
 }

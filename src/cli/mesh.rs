@@ -3,7 +3,8 @@
 //! and one mesh a frame with `--animate` ([`super::animate`]).
 //!
 //! In: a checked scene and the flags. Out: the mesh file (an OBJ's `.mtl`
-//! beside it), written atomically, and an exit code. The extension, the
+//! beside it), written atomically (an animation's frame's mesh in the
+//! frame's [`Outputs`], with its picture), and an exit code. The extension, the
 //! depth (1 to [`MAX_DEPTH`]: the size limit, so a mesh that could
 //! outgrow memory is refused before any work) and the output's folder are
 //! checked first: a bad one is exit code 2. An empty slice writes a valid
@@ -20,6 +21,7 @@ use crate::ir::{Roots, Scene};
 use crate::mesh::format::{self, Format};
 use crate::mesh::{slice_mesh, MeshOptions, SliceMesh, DEFAULT_DEPTH, MAX_DEPTH};
 use crate::render::image::check_writable;
+use crate::render::output::Outputs;
 
 /// The mesh flags, checked: how to mesh, and in which format.
 #[derive(Debug)]
@@ -58,14 +60,16 @@ impl MeshPlan {
         Ok(())
     }
 
-    /// Meshes the slice at `params` and writes it to `path`; with
-    /// `verbose`, each surface's counts on standard error.
-    pub fn write(
+    /// Meshes the slice at `params` and stages its files at `path` in
+    /// `files` (committed by the caller, with a frame's other files in an
+    /// animation); with `verbose`, each surface's counts on standard error.
+    pub fn stage(
         &self,
         scene: &Scene,
         params: &[f64],
         path: &Path,
         verbose: bool,
+        files: &mut Outputs,
     ) -> Result<SliceMesh, Failure> {
         let start = Instant::now();
         let look = scene
@@ -85,8 +89,7 @@ impl MeshPlan {
                 path.display()
             );
         }
-        format::write(path, self.format, &mesh)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        format::stage(files, path, self.format, &mesh).map_err(|e| e.to_string())?;
         if verbose {
             eprintln!(
                 "mesh: {} triangles, {} vertices in {:.3?}",
@@ -142,5 +145,7 @@ pub fn run(
     if args.output.is_some() || args.depth.is_some() {
         picture()?;
     }
-    plan.write(scene, &params, path, args.verbose).map(drop)
+    let mut files = Outputs::new();
+    plan.stage(scene, &params, path, args.verbose, &mut files)?;
+    files.commit().map_err(|e| Failure::from(e.to_string()))
 }

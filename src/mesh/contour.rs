@@ -311,7 +311,9 @@ pub fn contour(field: &SliceField, grid: &Grid, params: &[f64], cells: Vec<u64>)
                 .push([centre, a, cycle[(i + 1) % cycle.len()]]);
         }
     }
+    collapse_crossed_features(&mut geometry, &feature);
     flip_features(&mut geometry, &feature);
+    drop_unused(&mut geometry);
     geometry
 }
 
@@ -504,15 +506,102 @@ fn triangle_normal(geometry: &Geometry, t: [u32; 3]) -> DVec3 {
     (b - a).cross(c - a)
 }
 
-/// Step 4 of the module doc. A fan's triangle is (centre, a, b), its
-/// segment a -> b; the triangle across it is (other centre, b, a).
-fn flip_features(geometry: &mut Geometry, feature: &[bool]) {
-    let by_segment: KeyMap<(u32, u32), usize> = geometry
+/// The fans' triangles by their segment: (a, b) for (centre, a, b).
+fn by_segment(geometry: &Geometry) -> KeyMap<(u32, u32), usize> {
+    geometry
         .triangles
         .iter()
         .enumerate()
         .map(|(i, t)| ((t[1], t[2]), i))
-        .collect();
+        .collect()
+}
+
+/// Step 4's first half: two feature vertices across a segment that lie
+/// on their feature the wrong way round (a vertex placed outside its
+/// cell, on a feature that passes beside the cell, can pass its
+/// neighbour's), so that flipping would fold both triangles, are merged
+/// into one at their midpoint, and the segment's two triangles, then one
+/// reversed over the other, are dropped. The merge is made only where the
+/// two fans share no crossing but the segment's two (the link condition
+/// of an edge collapse), so the mesh stays manifold.
+fn collapse_crossed_features(geometry: &mut Geometry, feature: &[bool]) {
+    let segments = by_segment(geometry);
+    let mut cycles: KeyMap<u32, KeySet<u32>> = KeyMap::default();
+    for t in &geometry.triangles {
+        cycles.entry(t[0]).or_default().insert(t[1]);
+    }
+    let mut merged: KeyMap<u32, u32> = KeyMap::default();
+    let mut dropped = vec![false; geometry.triangles.len()];
+    for i in 0..geometry.triangles.len() {
+        let [c1, a, b] = geometry.triangles[i];
+        let Some(&j) = segments.get(&(b, a)) else {
+            continue;
+        };
+        let c2 = geometry.triangles[j][0];
+        if j < i || !(feature[c1 as usize] && feature[c2 as usize]) {
+            continue;
+        }
+        if merged.contains_key(&c1) || merged.contains_key(&c2) || c1 == c2 {
+            continue;
+        }
+        let n = |t| triangle_normal(geometry, t);
+        let (na, nb) = (geometry.normals[a as usize], geometry.normals[b as usize]);
+        let reversed = n([c1, a, c2]).dot(na) < 0.0 && n([c2, b, c1]).dot(nb) < 0.0;
+        let shared = cycles[&c1].intersection(&cycles[&c2]).count();
+        if !reversed || shared != 2 {
+            continue;
+        }
+        // Both on the feature: their midpoint is on it too.
+        let place = 0.5 * (geometry.positions[c1 as usize] + geometry.positions[c2 as usize]);
+        geometry.positions[c1 as usize] = place;
+        merged.insert(c2, c1);
+        merged.insert(c1, c1);
+        dropped[i] = true;
+        dropped[j] = true;
+    }
+    if merged.is_empty() {
+        return;
+    }
+    let mut kept = Vec::with_capacity(geometry.triangles.len());
+    for (t, dropped) in geometry.triangles.iter().zip(dropped) {
+        if !dropped {
+            kept.push(t.map(|v| merged.get(&v).copied().unwrap_or(v)));
+        }
+    }
+    geometry.triangles = kept;
+}
+
+/// Removes the vertices no triangle uses (those merged away), keeping
+/// the others in order.
+fn drop_unused(geometry: &mut Geometry) {
+    let mut used = vec![false; geometry.positions.len()];
+    for &v in geometry.triangles.iter().flatten() {
+        used[v as usize] = true;
+    }
+    if used.iter().all(|&u| u) {
+        return;
+    }
+    let mut index = vec![u32::MAX; used.len()];
+    let mut next = 0;
+    for (v, &u) in used.iter().enumerate() {
+        if u {
+            index[v] = next;
+            geometry.positions[next as usize] = geometry.positions[v];
+            geometry.normals[next as usize] = geometry.normals[v];
+            next += 1;
+        }
+    }
+    geometry.positions.truncate(next as usize);
+    geometry.normals.truncate(next as usize);
+    for t in &mut geometry.triangles {
+        *t = t.map(|v| index[v as usize]);
+    }
+}
+
+/// Step 4 of the module doc. A fan's triangle is (centre, a, b), its
+/// segment a -> b; the triangle across it is (other centre, b, a).
+fn flip_features(geometry: &mut Geometry, feature: &[bool]) {
+    let by_segment = by_segment(geometry);
     let mut diagonals: KeySet<(u32, u32)> = KeySet::default();
     for i in 0..geometry.triangles.len() {
         let [c1, a, b] = geometry.triangles[i];

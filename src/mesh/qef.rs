@@ -11,23 +11,37 @@
 //! straight edge) fix the point only across them and leave it at the mass
 //! point along them: on a flat patch the vertex is the mass point moved
 //! onto the plane, on an edge it is on the edge, at a corner the corner.
-//! [`minimiser_in`] keeps the point in a cell: a corner outside it gives
-//! way to the nearest point in the cell of its edge (the minimiser with
-//! the weakest direction dropped), and that to its plane.
+//! [`minimiser_in`] keeps the point in or beside a cell: an edge or a
+//! corner is kept up to [`REACH`] cell sides outside it (a feature that
+//! passes beside the cell, or a corner in the next cell, stays sharp);
+//! further out, a corner gives way to the nearest point in the cell of
+//! its edge (the minimiser with the weakest direction dropped), and that
+//! to its plane, clamped to the cell.
 
 use glam::{DMat3, DVec3};
+
+/// How far outside its cell, in cell sides, a vertex on an edge or a
+/// corner (a minimiser of rank 2 or 3) may lie.
+pub const REACH: f64 = 1.0;
 
 /// Eigenvalues (squared singular values) below this fraction of the
 /// largest are treated as 0: singular values under a tenth of the largest.
 pub const TRUNCATION: f64 = 0.01;
 
-/// The QEF's minimiser in the box [lo, hi]: of the minimisers of the
-/// strongest 3, 2 or 1 directions, the first that the box holds, or whose
-/// set of minimisers (a line, a plane) meets it, at the point of that set
-/// nearest the mass point along the line, clamped to the box.
+/// The QEF's minimiser in or beside the box [lo, hi]: of the minimisers
+/// of the strongest 3, 2 or 1 directions, the first that the box holds,
+/// or whose line of minimisers meets it (at the point of the line nearest
+/// the mass point, clamped to the box), or, for 3 or 2 directions, that
+/// lies within [`REACH`] of the box's largest side from it; failing all,
+/// the plane's point nearest the mass point, clamped to the box.
 pub fn minimiser_in(points: &[DVec3], normals: &[DVec3], lo: DVec3, hi: DVec3) -> DVec3 {
     let qef = Qef::new(points, normals);
     let inside = |p: DVec3| p.cmpge(lo).all() && p.cmple(hi).all();
+    // A feature that passes just beside the cell (the surface's ridge
+    // clips a grid edge, or a corner sits in the next cell) keeps its
+    // vertex on it rather than bevelling it.
+    let reach = REACH * (hi - lo).max_element();
+    let near = |p: DVec3| (p.clamp(lo, hi) - p).length() <= reach;
     for rank in (1..=qef.rank).rev() {
         let p = qef.solution(rank);
         if inside(p) {
@@ -39,6 +53,9 @@ pub fn minimiser_in(points: &[DVec3], normals: &[DVec3], lo: DVec3, hi: DVec3) -
             if let Some(s) = slab(p, v, lo, hi) {
                 return (p + s * v).clamp(lo, hi);
             }
+        }
+        if rank >= 2 && near(p) {
+            return p;
         }
     }
     qef.solution(qef.rank.min(1)).clamp(lo, hi)
@@ -179,21 +196,27 @@ mod tests {
     }
 
     #[test]
-    fn a_corner_outside_the_cell_gives_way_to_its_edge_in_the_cell() {
-        // Three planes meet at (0.5, 0.5, 0.5), above the cell's top z = 0.4;
-        // z = 0.5 has the fewest crossings, so it gives way: the edge
-        // x = y = 0.5 at the mass point's z.
-        let normals = [DVec3::X, DVec3::X, DVec3::Y, DVec3::Y, DVec3::Z];
-        let points = [
-            DVec3::new(0.5, 0.1, 0.1),
-            DVec3::new(0.5, 0.2, 0.3),
-            DVec3::new(0.1, 0.5, 0.1),
-            DVec3::new(0.2, 0.5, 0.3),
-            DVec3::new(0.1, 0.1, 0.5),
-        ];
-        let (lo, hi) = (DVec3::ZERO, DVec3::new(1.0, 1.0, 0.4));
-        let p = minimiser_in(&points, &normals, lo, hi);
-        assert!((p - DVec3::new(0.5, 0.5, 0.26)).length() < 1e-12, "{p}");
+    fn a_corner_beside_the_cell_is_kept_and_one_further_gives_way_to_its_edge() {
+        // Three planes meet at (0.5, 0.5, top), above the cell's top z = 0.4.
+        let corner = |top: f64| {
+            let normals = [DVec3::X, DVec3::X, DVec3::Y, DVec3::Y, DVec3::Z];
+            let points = [
+                DVec3::new(0.5, 0.1, 0.1),
+                DVec3::new(0.5, 0.2, 0.3),
+                DVec3::new(0.1, 0.5, 0.1),
+                DVec3::new(0.2, 0.5, 0.3),
+                DVec3::new(0.1, 0.1, top),
+            ];
+            let (lo, hi) = (DVec3::ZERO, DVec3::new(1.0, 1.0, 0.4));
+            minimiser_in(&points, &normals, lo, hi)
+        };
+        // 0.1 above, within REACH of a side (1): the corner itself.
+        let p = corner(0.5);
+        assert!((p - DVec3::new(0.5, 0.5, 0.5)).length() < 1e-12, "{p}");
+        // 1.1 above: z, with the fewest crossings, gives way: the edge
+        // x = y = 0.5 at the mass point's z (0.46), clamped to the cell.
+        let p = corner(1.5);
+        assert!((p - DVec3::new(0.5, 0.5, 0.4)).length() < 1e-12, "{p}");
     }
 
     #[test]

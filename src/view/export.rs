@@ -70,7 +70,7 @@ impl MeshExport {
         };
         if let Err(error) = format::write(&path, Format::Glb, &mesh) {
             let _ = std::fs::remove_file(&path);
-            return Err(failed(error));
+            return Err(failed(error.error));
         }
         Ok(path)
     }

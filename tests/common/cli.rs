@@ -24,3 +24,19 @@ pub fn stderr(output: &Output) -> String {
 pub fn example(name: &str) -> String {
     format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))
 }
+
+/// Runs `imp4c SCENE FLAGS` in `dir` for each case and checks that it is
+/// a usage error (exit code 2) whose message says `message`.
+pub fn assert_usage_errors(scene: &str, cases: &[(&[&str], &str)], dir: &Path) {
+    for (flags, message) in cases {
+        let mut args = vec![scene];
+        args.extend_from_slice(flags);
+        let output = imp4c(&args, dir);
+        assert_eq!(output.status.code(), Some(2), "{flags:?}");
+        assert!(
+            stderr(&output).contains(message),
+            "{flags:?}: {}",
+            stderr(&output)
+        );
+    }
+}

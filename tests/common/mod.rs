@@ -4,6 +4,7 @@
 
 #[cfg(feature = "cli")]
 pub mod cli;
+pub mod mesh;
 pub mod rng;
 #[cfg(feature = "cli")]
 pub mod viewer;

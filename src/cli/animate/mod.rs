@@ -20,7 +20,9 @@
 //! - Every file is written atomically ([`output`]), so `--skip-existing`
 //!   can trust that a frame file that exists is whole.
 //! - `--mesh PATTERN` writes frame k's slice as a mesh too
-//!   ([`super::mesh`]); with no `-o`, the meshes are all it writes.
+//!   ([`super::mesh`]), committed in one [`Outputs`] with the frame's
+//!   picture and depth map, so a killed run never leaves a frame's mesh
+//!   without its picture; with no `-o`, the meshes are all it writes.
 
 mod output;
 mod pattern;
@@ -210,10 +212,17 @@ impl Plan {
         files
     }
 
-    /// Writes frame `k`'s mesh, if meshes are asked for.
-    fn mesh(&self, scene: &Scene, k: u64, verbose: bool) -> Result<(), Failure> {
+    /// Stages frame `k`'s mesh in the frame's `files`, if meshes are
+    /// asked for.
+    fn mesh(
+        &self,
+        scene: &Scene,
+        k: u64,
+        verbose: bool,
+        files: &mut Outputs,
+    ) -> Result<(), Failure> {
         if let Some((pattern, plan)) = &self.mesh {
-            plan.write(scene, &self.params(k), &pattern.path(k), verbose)?;
+            plan.stage(scene, &self.params(k), &pattern.path(k), verbose, files)?;
         }
         Ok(())
     }
@@ -349,7 +358,11 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
         let bar = progress_bar("meshes");
         bar.set_length(todo.len() as u64);
         for &k in &todo {
-            bar.suspend(|| plan.mesh(scene, k, args.verbose))?;
+            let mut files = Outputs::new();
+            bar.suspend(|| plan.mesh(scene, k, args.verbose, &mut files))?;
+            files
+                .commit()
+                .map_err(|error| format!("frame {k}: {error}"))?;
             bar.inc(1);
         }
         bar.finish_and_clear();
@@ -378,8 +391,8 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
             .render(&camera, width, height, &|_| {})
             .map_err(failure)?;
         print_notes(&mut engine);
-        // A frame's files are committed together: --skip-existing finds
-        // both or neither.
+        // A frame's files (its picture, depth map and mesh) are committed
+        // together: --skip-existing finds all or none.
         let mut files = Outputs::new();
         writer
             .frame(k, &picture, &mut files)
@@ -396,10 +409,10 @@ pub fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result<(), Fa
                 .write(&path, |out| format.write(out, &picture))
                 .map_err(|error| format!("frame {k}: {error}"))?;
         }
+        bar.suspend(|| plan.mesh(scene, k, args.verbose, &mut files))?;
         files
             .commit()
             .map_err(|error| format!("frame {k}: {error}"))?;
-        bar.suspend(|| plan.mesh(scene, k, args.verbose))?;
         bar.inc(1);
         if let Some(log) = &mut log {
             log.rendered(&k.to_string(), frame_start.elapsed());

@@ -1,8 +1,9 @@
 //! The mesh's files: which format an output's extension names, and the
-//! writers, each through [`write_atomic`].
+//! writers, each through the one writer's [`Outputs`].
 //!
 //! In: a [`SliceMesh`] and an output path. Out: the file (an OBJ's `.mtl`
-//! beside it), whole or not at all.
+//! beside it), whole or not at all, committed alone ([`write`]) or with
+//! the run's other outputs ([`stage`]).
 //!
 //! What each format carries (docs/mesh.md):
 //! - STL ([`stl`]): binary, every surface's triangles in one solid, each
@@ -22,11 +23,10 @@ mod obj;
 mod ply;
 mod stl;
 
-use std::io;
 use std::path::{Path, PathBuf};
 
 use super::SliceMesh;
-use crate::render::image::write_atomic;
+use crate::render::output::{OutputError, Outputs};
 
 /// A mesh file format, named by the output's extension.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -69,19 +69,35 @@ impl Format {
     }
 }
 
-/// Writes `mesh` to `path` in `format`, atomically; an OBJ's `.mtl` is
-/// written first, so that the OBJ never names a library that is not there.
-pub fn write(path: &Path, format: Format, mesh: &SliceMesh) -> io::Result<()> {
+/// Writes `mesh`'s files at `path` in `format` into `files`, to be
+/// committed with the run's other outputs (an animation's frame: its
+/// picture and its mesh together); an OBJ's `.mtl` is staged first, so
+/// that it is renamed first and the OBJ never names a library that is
+/// not there.
+pub fn stage(
+    files: &mut Outputs,
+    path: &Path,
+    format: Format,
+    mesh: &SliceMesh,
+) -> Result<(), OutputError> {
     match format {
-        Format::Stl => write_atomic(path, |out| stl::write(out, mesh)),
+        Format::Stl => files.write(path, |out| stl::write(out, mesh)),
         Format::Obj => {
             let library = obj::library_path(path);
-            write_atomic(&library, |out| obj::write_library(out, mesh))?;
-            write_atomic(path, |out| obj::write(out, mesh, &library))
+            files.write(&library, |out| obj::write_library(out, mesh))?;
+            files.write(path, |out| obj::write(out, mesh, &library))
         }
-        Format::Ply => write_atomic(path, |out| ply::write(out, mesh)),
-        Format::Glb => write_atomic(path, |out| glb::write(out, mesh)),
+        Format::Ply => files.write(path, |out| ply::write(out, mesh)),
+        Format::Glb => files.write(path, |out| glb::write(out, mesh)),
     }
+}
+
+/// Writes `mesh`'s files at `path` in `format`, all or none: [`stage`]d
+/// and committed.
+pub fn write(path: &Path, format: Format, mesh: &SliceMesh) -> Result<(), OutputError> {
+    let mut files = Outputs::new();
+    stage(&mut files, path, format, mesh)?;
+    files.commit()
 }
 
 /// A vertex's coordinates as the files store them.

@@ -228,7 +228,9 @@ fn faces_of(c: DVec3, tolerance: f64) -> u32 {
 #[test]
 fn the_tesseract_s_slice_is_a_cube_with_flat_faces_and_sharp_edges_and_corners() {
     let scene = common::scene_of(CUBE);
-    for (turn, depth) in [(20.0, 5), (20.0, 6), (37.0, 5), (61.0, 6)] {
+    // At 40.3 degrees, depth 6, two vertices beside their cells pass each
+    // other on an edge and are merged (src/mesh/contour.rs, step 4).
+    for (turn, depth) in [(20.0, 5), (20.0, 6), (37.0, 5), (40.3, 6), (61.0, 6)] {
         let sets = [("turn", turn * PI / 180.0)];
         let params = params(&scene, &sets);
         let mesh = mesh(&scene, &sets, depth);
@@ -260,14 +262,15 @@ fn the_tesseract_s_slice_is_a_cube_with_flat_faces_and_sharp_edges_and_corners()
                 t.map(|v| cube[v as usize])
             );
         }
-        // Each of the 12 edges is covered by mesh edges on it, end to end,
+        // Each of the 12 edges is covered by mesh edges on it, end to end
+        // (gaps under the tolerance closed: a crossing may be that near),
         // and each corner is a vertex.
-        let mut on_edge = [0.0f64; 12];
+        let mut on_edge: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 12];
         for t in &geometry.triangles {
             for k in 0..3 {
                 let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
                 let both = faces[a] & faces[b];
-                for (e, length) in on_edge.iter_mut().enumerate() {
+                for (e, spans) in on_edge.iter_mut().enumerate() {
                     // Edge e runs along axis e / 4, its other two axes at
                     // the signs of bits 0 and 1 of e % 4.
                     let axis = e / 4;
@@ -275,16 +278,27 @@ fn the_tesseract_s_slice_is_a_cube_with_flat_faces_and_sharp_edges_and_corners()
                     let bit = |a: usize, side: usize| 1u32 << (2 * a + side);
                     let wanted = bit(u, e & 1) | bit(v, e >> 1 & 1);
                     if both & wanted == wanted {
-                        // Each mesh edge is walked by two triangles.
-                        *length += 0.5 * (cube[a] - cube[b]).length();
+                        let (s, t) = (cube[a][axis], cube[b][axis]);
+                        spans.push((s.min(t), s.max(t)));
                     }
                 }
             }
         }
-        for (e, length) in on_edge.iter().enumerate() {
+        for (e, spans) in on_edge.iter_mut().enumerate() {
+            spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut covered = (f64::NAN, f64::NAN);
+            for &(from, to) in spans.iter() {
+                if covered.0.is_nan() {
+                    covered = (from, to);
+                } else if from <= covered.1 + tolerance {
+                    covered.1 = covered.1.max(to);
+                } else {
+                    break;
+                }
+            }
             assert!(
-                (length - 1.6).abs() < 1e-6,
-                "{at}: cube edge {e} has {length} of 1.6 in mesh edges"
+                covered.0 <= -0.8 + tolerance && covered.1 >= 0.8 - tolerance,
+                "{at}: cube edge {e} is covered by mesh edges only over {covered:?}"
             );
         }
         for corner in 0..8 {
@@ -298,7 +312,7 @@ fn the_tesseract_s_slice_is_a_cube_with_flat_faces_and_sharp_edges_and_corners()
                 .map(|c| (*c - exact).length())
                 .fold(f64::INFINITY, f64::min);
             assert!(
-                nearest < 1e-9,
+                nearest < tolerance,
                 "{at}: corner {exact} is {nearest} from a vertex"
             );
         }
@@ -893,4 +907,44 @@ fn the_intersection_check_finds_crossing_overlapping_and_folded_triangles() {
         [(0, 1)]
     );
     assert!(self_intersections(&hinge, &[[0, 1, 2], [1, 0, 4]]).is_empty());
+}
+
+#[test]
+fn a_frame_s_mesh_is_committed_with_its_picture_or_neither_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = common::cli::example("hypersphere.imp4");
+    // Frame 1's mesh cannot be written (its path is a folder): the run
+    // stops there, and frame 1's picture is not written either, while
+    // frame 0 has both.
+    std::fs::create_dir_all(dir.path().join("m/s-0001.stl")).unwrap();
+    let output = imp4c(
+        &[
+            &scene,
+            "--animate",
+            "shift=0..0.8",
+            "--frames",
+            "3",
+            "-o",
+            "f/f-%04d.png",
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "--mesh",
+            "m/s-%04d.stl",
+            "--mesh-depth",
+            "3",
+        ],
+        dir.path(),
+    );
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("s-0001.stl"),
+        "{}",
+        stderr(&output)
+    );
+    assert!(dir.path().join("f/f-0000.png").is_file());
+    assert!(dir.path().join("m/s-0000.stl").is_file());
+    assert!(!dir.path().join("f/f-0001.png").exists());
+    assert!(!dir.path().join("f/f-0002.png").exists());
 }

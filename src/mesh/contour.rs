@@ -24,23 +24,31 @@
 //!    cell form closed cycles, one per piece of surface in the cell
 //!    (the manifold dual contouring of Schaefer, Ju and Warren splits a
 //!    cell's vertex the same way). Each cycle gets a vertex: the QEF's
-//!    minimiser ([`super::qef`]) of its crossings within the cell, moved
-//!    onto G = 0 by Newton steps that stay in the cell (the mass
-//!    point instead, in a cell with several cycles, so that their fans
-//!    keep apart), and a fan of triangles from it to the cycle.
+//!    minimiser ([`super::qef`]) of its crossings in the cell, or on an
+//!    edge or corner up to a cell beside it, moved onto G = 0 by Newton
+//!    steps that stay in the cell (the mass point instead, in a cell with
+//!    several cycles, so that their fans keep apart), and a fan of
+//!    triangles from it to the cycle.
 //! 4. Where two fans meet along a segment whose two cycle vertices both
 //!    sit on a feature (their crossings' normals spread), the segment's
 //!    two triangles are flipped to the diagonal between the cycle
 //!    vertices, if that edge is new, folds nothing, and fits the normals
 //!    at the segment's ends better (Kobbelt et al.'s extended marching
-//!    cubes): the feature's edge becomes a mesh edge.
+//!    cubes): the feature's edge becomes a mesh edge. Before that, two
+//!    such vertices that lie the wrong way round along their feature (one
+//!    placed beside its cell passed the other), where the flip would fold
+//!    both triangles, are merged at their midpoint and the segment's two
+//!    triangles dropped: an edge collapse, made only where the two fans
+//!    share no other crossing.
 //!
 //! What holds: each segment is the edge of exactly two triangles, one on
 //! each side of its face, walked in opposite directions, and each fan's
 //! spokes are shared by two of its triangles: the mesh is closed and
 //! consistently oriented. Each crossing's star is the fans of the four
 //! cells around its edge, a disc; each cycle vertex's star is its fan: so
-//! it is manifold. A flip keeps all of that. Every grid corner on the
+//! it is manifold. A flip keeps all of that, and so does a merge (the
+//! two fans, less the segment's triangles, form one disc: the link
+//! condition). Every grid corner on the
 //! cube's border is outside (G > 0 beyond the slice's bounds), so no cell
 //! beyond the grid is ever needed.
 

@@ -21,8 +21,9 @@
 //!   G > 0 (outside); where a solid meets its domain's wall it is capped.
 //! - Every vertex is a crossing of a cell edge, within
 //!   [`contour::CROSSING_TOLERANCE`] of the edge's length of G = 0, or a
-//!   cell's vertex, inside its cell, which is within one cell of the
-//!   surface.
+//!   cell's vertex: inside its cell, which is within one cell of the
+//!   surface, or on an edge or corner of the surface up to
+//!   [`qef::REACH`] cells beside it.
 //! - The cells are bounded by [`MAX_CELLS`] and the depth by [`MAX_DEPTH`];
 //!   the mesh, its vertices and its files are the same on any thread count.
 

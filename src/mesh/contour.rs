@@ -514,13 +514,23 @@ fn triangle_normal(geometry: &Geometry, t: [u32; 3]) -> DVec3 {
     (b - a).cross(c - a)
 }
 
-/// The fans' triangles by their segment: (a, b) for (centre, a, b).
-fn by_segment(geometry: &Geometry) -> KeyMap<(u32, u32), usize> {
-    geometry
+/// The pairs (i, j), i < j, of a fan's triangle (c1, a, b) and the
+/// triangle across its segment, (c2, b, a), whose centres both sit on a
+/// feature. Each triangle has one segment, so it is in one pair at most.
+fn feature_pairs(geometry: &Geometry, feature: &[bool]) -> Vec<(usize, usize)> {
+    let by_segment: KeyMap<(u32, u32), usize> = geometry
         .triangles
         .iter()
         .enumerate()
         .map(|(i, t)| ((t[1], t[2]), i))
+        .collect();
+    let centre = |k: usize| geometry.triangles[k][0] as usize;
+    (0..geometry.triangles.len())
+        .filter_map(|i| {
+            let [_, a, b] = geometry.triangles[i];
+            let &j = by_segment.get(&(b, a))?;
+            (i < j && feature[centre(i)] && feature[centre(j)]).then_some((i, j))
+        })
         .collect()
 }
 
@@ -533,22 +543,15 @@ fn by_segment(geometry: &Geometry) -> KeyMap<(u32, u32), usize> {
 /// two fans share no crossing but the segment's two (the link condition
 /// of an edge collapse), so the mesh stays manifold.
 fn collapse_crossed_features(geometry: &mut Geometry, feature: &[bool]) {
-    let segments = by_segment(geometry);
     let mut cycles: KeyMap<u32, KeySet<u32>> = KeyMap::default();
     for t in &geometry.triangles {
         cycles.entry(t[0]).or_default().insert(t[1]);
     }
     let mut merged: KeyMap<u32, u32> = KeyMap::default();
     let mut dropped = vec![false; geometry.triangles.len()];
-    for i in 0..geometry.triangles.len() {
+    for (i, j) in feature_pairs(geometry, feature) {
         let [c1, a, b] = geometry.triangles[i];
-        let Some(&j) = segments.get(&(b, a)) else {
-            continue;
-        };
         let c2 = geometry.triangles[j][0];
-        if j < i || !(feature[c1 as usize] && feature[c2 as usize]) {
-            continue;
-        }
         if merged.contains_key(&c1) || merged.contains_key(&c2) || c1 == c2 {
             continue;
         }
@@ -609,17 +612,10 @@ fn drop_unused(geometry: &mut Geometry) {
 /// Step 4 of the module doc. A fan's triangle is (centre, a, b), its
 /// segment a -> b; the triangle across it is (other centre, b, a).
 fn flip_features(geometry: &mut Geometry, feature: &[bool]) {
-    let by_segment = by_segment(geometry);
     let mut diagonals: KeySet<(u32, u32)> = KeySet::default();
-    for i in 0..geometry.triangles.len() {
+    for (i, j) in feature_pairs(geometry, feature) {
         let [c1, a, b] = geometry.triangles[i];
-        let Some(&j) = by_segment.get(&(b, a)) else {
-            continue;
-        };
         let c2 = geometry.triangles[j][0];
-        if j < i || !(feature[c1 as usize] && feature[c2 as usize]) {
-            continue;
-        }
         if geometry.triangles[j] != [c2, b, a] || diagonals.contains(&(c1.min(c2), c1.max(c2))) {
             continue;
         }

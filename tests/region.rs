@@ -7,8 +7,12 @@
 //! The GPU checks say SKIPPED and pass without an adapter, unless
 //! `IMP4_REQUIRE_GPU=1`.
 
+mod common;
+
 use std::path::Path;
 use std::process::{Command, Output};
+
+use common::decode_rgb_png as decode;
 
 fn run(binary: &str, args: &[&str], dir: &Path) -> Output {
     Command::new(binary)
@@ -36,18 +40,6 @@ fn stderr(output: &Output) -> String {
 
 fn succeeded(output: &Output, what: &str) {
     assert!(output.status.success(), "{what}: {}", stderr(output));
-}
-
-/// A PNG's width, height and 8-bit RGB rows.
-fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
-    let file = std::fs::File::open(path).unwrap();
-    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
-        .read_info()
-        .unwrap();
-    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut pixels).unwrap();
-    assert_eq!(info.color_type, png::ColorType::Rgb);
-    (info.width, info.height, pixels)
 }
 
 /// The rectangle (x, y, w, h) of a `width`-wide RGB picture.
@@ -292,81 +284,4 @@ fn parts_that_do_not_tile_the_picture_are_refused_saying_where() {
         report += &format!("{name}: {}", stderr(&output));
     }
     insta::assert_snapshot!(report);
-}
-
-/// The peak RSS of `imp4 ARGS` in `dir`, in bytes, from `wait4`, and
-/// whether it succeeded.
-#[cfg(target_os = "linux")]
-#[allow(clippy::zombie_processes)] // reaped by wait4, which std cannot see
-fn imp4_peak_rss(args: &[&str], dir: &Path) -> (u64, bool) {
-    let child = Command::new(env!("CARGO_BIN_EXE_imp4"))
-        .args(args)
-        .current_dir(dir)
-        .spawn()
-        .unwrap();
-    let mut status = 0;
-    // SAFETY: a zeroed rusage is a valid value for wait4 to fill in.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: waits for our own child, which nothing else waits for.
-    let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, &mut usage) };
-    assert_eq!(pid, child.id() as libc::pid_t, "wait4 failed");
-    let success = libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0;
-    // ru_maxrss is in kilobytes on Linux.
-    (usage.ru_maxrss as u64 * 1024, success)
-}
-
-#[cfg(target_os = "linux")]
-#[test]
-fn a_join_streams_a_picture_far_larger_than_its_memory() {
-    use imp4::render::image::write_png_rows;
-    use imp4::render::parts::{region_tag, REGION_KEYWORD};
-    use imp4::render::Region;
-    use std::io::Write;
-
-    // 8192 x 8192, 192 MiB of RGB, in 2 x 4 parts of 4096 x 2048.
-    let (width, height) = (8192u32, 8192u32);
-    let dir = tempfile::tempdir().unwrap();
-    let mut names = Vec::new();
-    for task in 0..8u32 {
-        let region = Region {
-            x: task % 2 * 4096,
-            y: task / 2 * 2048,
-            width: 4096,
-            height: 2048,
-        };
-        let name = format!("part-{task}.png");
-        let file = std::fs::File::create(dir.path().join(&name)).unwrap();
-        let text = [(REGION_KEYWORD, region_tag(region, width, height))];
-        write_png_rows(file, 4096, 2048, &text, |stream| {
-            for row in 0..2048 {
-                let shade = ((region.y + row) % 251) as u8;
-                stream.write_all(&[shade, task as u8, 255 - shade].repeat(4096))?;
-            }
-            Ok(())
-        })
-        .unwrap();
-        names.push(name);
-    }
-    let mut args = vec!["join", "-o", "poster.png"];
-    args.extend(names.iter().map(String::as_str));
-    let (peak, success) = imp4_peak_rss(&args, dir.path());
-    assert!(success, "the join failed");
-    let (w, h, pixels) = decode(&dir.path().join("poster.png"));
-    assert_eq!((w, h), (width, height));
-    let pixel = |x: u32, y: u32| &pixels[3 * (y * width + x) as usize..][..3];
-    assert_eq!(pixel(0, 0), [0, 0, 255]);
-    assert_eq!(
-        pixel(4096, 2048 + 5),
-        [((2048 + 5) % 251) as u8, 3, 255 - ((2048 + 5) % 251) as u8]
-    );
-    assert_eq!(
-        pixel(8191, 8191),
-        [(8191 % 251) as u8, 7, 255 - (8191 % 251) as u8]
-    );
-    // A tenth of the picture: a row, 8 decoders and the encoder's buffers.
-    assert!(
-        peak < 20 << 20,
-        "the join of a 192 MiB picture peaked at {} MiB",
-        peak >> 20
-    );
 }

@@ -174,3 +174,16 @@ macro_rules! on_both_backends_and_root_modes {
         }
     )*};
 }
+
+/// A PNG's width, height and 8-bit RGB rows.
+#[cfg(feature = "render")]
+pub fn decode_rgb_png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let file = std::fs::File::open(path).unwrap();
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut pixels).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    (info.width, info.height, pixels)
+}

@@ -219,11 +219,10 @@ impl Scene {
     }
 }
 
-/// Whether an engine made for `cached` renders `wanted` once given its
-/// orbit, opacity and depth cue, which the engine sets without casting
-/// anything: the other settings are the same, and those three are given
-/// wherever the engine had them (the scene's own come back only with a
-/// new engine).
+/// Whether an engine made for `cached` renders `wanted` once given
+/// `wanted` whole (`Engine::set_overrides`, which takes the scene's own
+/// value back for an override left out): only the orbit, the opacity and
+/// the depth cue, which change the composite and cast nothing, may differ.
 fn reusable(cached: &Overrides, wanted: &Overrides) -> bool {
     let fixed = |o: &Overrides| Overrides {
         orbit: None,
@@ -232,9 +231,6 @@ fn reusable(cached: &Overrides, wanted: &Overrides) -> bool {
         ..*o
     };
     fixed(cached) == fixed(wanted)
-        && (wanted.orbit.is_some() || cached.orbit.is_none())
-        && (wanted.opacity.is_some() || cached.opacity.is_none())
-        && (wanted.depth_cue.is_some() || cached.depth_cue.is_none())
 }
 
 /// What stopped the engine, as Python sees it: a shader naga rejects is

@@ -77,6 +77,12 @@ def test_the_volume_view_is_imp4c_s_too(tmp_path, imp4c):
           "--view", "volume", "--retina", 24, "--orbit", "-70,10", "--opacity", 0.5)
     again.save(tmp_path / "again.png")
     assert (tmp_path / "again.png").read_bytes() == png.read_bytes()
+    # Left out, the orbit is the scene's own again.
+    own = scene.render(80, 60, backend="cpu", view="volume", retina=24, opacity=0.5)
+    imp4c(EXAMPLES / "tiger.imp4", "-o", png, "--width", 80, "--height", 60, "--backend", "cpu",
+          "--view", "volume", "--retina", 24, "--opacity", 0.5)
+    own.save(tmp_path / "own.png")
+    assert (tmp_path / "own.png").read_bytes() == png.read_bytes()
 
 
 def test_volume_is_imp4c_s_nrrd_volumes(tmp_path, imp4c):

@@ -43,8 +43,9 @@ dtype), worded as the checker words the same setting: `width must be in
 imp4 raises `InternalError` ("please report it"), never a crash. Checks,
 tree builds and renders run without the GIL. Ctrl-C raises
 `KeyboardInterrupt` from a render within a row's time on the CPU (the
-engine casts no row after it: 0.6 s for an interrupt at 0.5 s into a
-300x300 render of the tiger that takes 16 s), or a tile's on the GPU.
+engine casts no row after it: it returned at 0.52 s for an interrupt at
+0.5 s into a 300x300 render of the tiger that takes 3.8 s on the 2-core
+VM, `python benches/python_interrupt.py`), or a tile's on the GPU.
 
 This page is generated from the docstrings by `python/gen_docs.py`.
 """

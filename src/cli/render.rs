@@ -336,7 +336,8 @@ pub(super) fn overrides(args: &RenderArgs) -> Result<Overrides, String> {
         depth_cue: args.depth_cue.as_deref().map(|word| word == "on"),
         opacity: match args.opacity {
             Some(a) if !settings::OPACITY.allowed().contains(a) => {
-                return Err(format!("--opacity {a}: must be between 0 and 1"))
+                let (lo, hi) = settings::OPACITY.allowed().ends().expect("a closed range");
+                return Err(format!("--opacity {a}: must be between {lo} and {hi}"));
             }
             opacity => opacity,
         },
@@ -351,7 +352,7 @@ pub(super) fn overrides(args: &RenderArgs) -> Result<Overrides, String> {
 }
 
 /// `--orbit YAW,PITCH`, in degrees (a `deg` after a number is allowed),
-/// as radians: any finite yaw, a pitch strictly between -90 and 90.
+/// as radians: any finite yaw, a pitch in `settings::ORBIT_PITCH`.
 fn orbit_flag(text: &str) -> Result<(f64, f64), String> {
     let usage = || format!("--orbit {text}: expected YAW,PITCH in degrees, such as 30,20");
     let (yaw, pitch) = text.split_once(',').ok_or_else(usage)?;
@@ -365,8 +366,11 @@ fn orbit_flag(text: &str) -> Result<(f64, f64), String> {
         degrees(pitch).ok_or_else(usage)?,
     );
     if !settings::ORBIT_PITCH.contains(pitch.to_radians()) {
+        let (lo, hi) = settings::ORBIT_PITCH.ends().expect("an open range");
         return Err(format!(
-            "--orbit {text}: the pitch must be between -90 and 90 degrees, exclusive"
+            "--orbit {text}: the pitch must be between {} and {} degrees, exclusive",
+            lo.to_degrees(),
+            hi.to_degrees()
         ));
     }
     Ok((yaw.to_radians(), pitch.to_radians()))

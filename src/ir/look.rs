@@ -40,6 +40,15 @@ pub enum Allowed {
 }
 
 impl Allowed {
+    /// The two ends of a closed or open range, for messages that spell
+    /// them out.
+    pub fn ends(self) -> Option<(f64, f64)> {
+        match self {
+            Allowed::Closed(lo, hi) | Allowed::Open { lo, hi, .. } => Some((lo, hi)),
+            _ => None,
+        }
+    }
+
     pub fn contains(self, x: f64) -> bool {
         match self {
             Allowed::Closed(lo, hi) => (lo..=hi).contains(&x),

@@ -425,10 +425,11 @@ fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, String)>, Save
                 });
             }
             if !settings::ORBIT_PITCH.contains(pitch) {
+                let (lo, hi) = settings::ORBIT_PITCH.ends().expect("an open range");
                 return Err(SaveError::OutOfRange {
                     what: "the orbit's pitch".into(),
                     value: pitch,
-                    allowed: "(-90deg, 90deg)".into(),
+                    allowed: format!("({}deg, {}deg)", lo.to_degrees(), hi.to_degrees()),
                 });
             }
             settings.push(("view", "volume".into()));
@@ -436,10 +437,11 @@ fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, String)>, Save
             let orbit = format!("({}, {})", signed_angle(yaw), signed_angle(pitch));
             settings.push(("orbit", orbit));
             if !settings::OPACITY.allowed().contains(opacity) {
+                let (lo, hi) = settings::OPACITY.allowed().ends().expect("a closed range");
                 return Err(SaveError::OutOfRange {
                     what: "the volume view's opacity".into(),
                     value: opacity,
-                    allowed: "0 ..= 1".into(),
+                    allowed: format!("{lo} ..= {hi}"),
                 });
             }
             settings.push(("opacity", number(opacity)));

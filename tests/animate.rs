@@ -3,25 +3,11 @@
 //! before its first frame.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 mod common;
 
-fn imp4c(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_imp4c"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn example(name: &str) -> String {
-    format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
+use common::cli::{example, imp4c, imp4c_command, stderr, succeeded};
 
 /// The files in `dir`, sorted by name.
 fn listing(dir: &Path) -> Vec<String> {
@@ -31,10 +17,6 @@ fn listing(dir: &Path) -> Vec<String> {
         .collect();
     names.sort();
     names
-}
-
-fn succeeded(output: &Output, what: &str) {
-    assert!(output.status.success(), "{what}: {}", stderr(output));
 }
 
 const SMALL: [&str; 4] = ["--width", "40", "--height", "30"];
@@ -251,7 +233,7 @@ fn a_video_needs_ffmpeg_and_says_so() {
         args
     };
     let empty = tempfile::tempdir().unwrap();
-    let without = Command::new(env!("CARGO_BIN_EXE_imp4c"))
+    let without = imp4c_command(&[], Path::new("."))
         .args(args(&video))
         .env("PATH", empty.path())
         .output()
@@ -272,7 +254,7 @@ fn a_video_needs_ffmpeg_and_says_so() {
         eprintln!("SKIPPED a_video_needs_ffmpeg_and_says_so: ffmpeg is not on PATH");
         return;
     }
-    let output = Command::new(env!("CARGO_BIN_EXE_imp4c"))
+    let output = imp4c_command(&[], Path::new("."))
         .args(args(&video))
         .output()
         .unwrap();

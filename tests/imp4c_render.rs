@@ -7,23 +7,7 @@ use imp4::render::image::read_pfm;
 
 mod common;
 
-fn imp4c(args: &[&str], dir: &Path) -> Output {
-    imp4c_command(args, dir).output().unwrap()
-}
-
-fn imp4c_command(args: &[&str], dir: &Path) -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_imp4c"));
-    command.args(args).current_dir(dir);
-    command
-}
-
-fn example(name: &str) -> String {
-    format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
+use common::cli::{example, imp4c, imp4c_command, stderr};
 
 #[test]
 fn every_example_renders_small() {

@@ -10,37 +10,9 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Output};
 
+use common::cli::{example, imp4, imp4c, stderr, succeeded};
 use common::decode_rgb_png as decode;
-
-fn run(binary: &str, args: &[&str], dir: &Path) -> Output {
-    Command::new(binary)
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn imp4c(args: &[&str], dir: &Path) -> Output {
-    run(env!("CARGO_BIN_EXE_imp4c"), args, dir)
-}
-
-fn imp4(args: &[&str], dir: &Path) -> Output {
-    run(env!("CARGO_BIN_EXE_imp4"), args, dir)
-}
-
-fn example(name: &str) -> String {
-    format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn succeeded(output: &Output, what: &str) {
-    assert!(output.status.success(), "{what}: {}", stderr(output));
-}
 
 /// The rectangle (x, y, w, h) of a `width`-wide RGB picture.
 fn crop(pixels: &[u8], width: u32, (x, y, w, h): (u32, u32, u32, u32)) -> Vec<u8> {

@@ -1,4 +1,4 @@
-//! Running the `imp4c` binary in a folder of a test's own.
+//! Running the `imp4c` and `imp4` binaries in a folder of a test's own.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -6,6 +6,15 @@ use std::process::{Command, Output};
 /// `imp4c ARGS`, run in `dir`, to completion.
 pub fn imp4c(args: &[&str], dir: &Path) -> Output {
     imp4c_command(args, dir).output().expect("cannot run imp4c")
+}
+
+/// `imp4 ARGS`, run in `dir`, to completion.
+pub fn imp4(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_imp4"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("cannot run imp4")
 }
 
 /// The `imp4c ARGS` command in `dir`, to be run as a test needs.
@@ -18,6 +27,11 @@ pub fn imp4c_command(args: &[&str], dir: &Path) -> Command {
 /// A run's standard error, as text.
 pub fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// Fails the test, showing standard error, unless the run succeeded.
+pub fn succeeded(output: &Output, what: &str) {
+    assert!(output.status.success(), "{what}: {}", stderr(output));
 }
 
 /// The path of the example scene `name` (`tiger.imp4`).

@@ -20,16 +20,6 @@ use imp4::render::gpu::{Gpu, GpuRenderer};
 #[cfg(feature = "render")]
 use imp4::render::{Picture, Renderer};
 
-/// `imp4c ARGS` run in `dir`, its output collected.
-#[cfg(feature = "cli")]
-pub fn imp4c(args: &[&str], dir: &Path) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_imp4c"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
 /// The repository root; tests run from here so that rendered paths are relative.
 pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -82,6 +82,7 @@ fn turned_view(scene: &Scene) -> SavedView {
         height: 117,
         samples: None,
         tree_depth: None,
+        exposure: None,
         mode: None,
     }
 }
@@ -229,6 +230,7 @@ fn every_example_saves_a_scene_that_fixes_the_view() {
             height: scene.render.height,
             samples: None,
             tree_depth: None,
+            exposure: None,
             mode: None,
         };
         let text = save_and_check(&copy, &unchanged);
@@ -589,6 +591,49 @@ fn a_volume_scene_seen_as_a_slice_saves_view_slice_and_a_bad_orbit_or_opacity_is
     ] {
         assert!(matches!(
             saved_scene_text(&source, &scene, &volume(pitch, opacity)),
+            Err(SaveError::OutOfRange { .. })
+        ));
+    }
+}
+
+/// The panel's exposure is saved as `render { exposure }`, from which
+/// `imp4c` writes the same PNG; one outside the settings table's range is
+/// refused.
+#[test]
+fn imp4c_reproduces_a_saved_exposure_and_a_bad_one_is_refused() {
+    let folder = tempfile::tempdir().unwrap();
+    let source = fs::read_to_string(common::root().join("examples/tiger.imp4")).unwrap();
+    let path = write(folder.path(), "tiger.imp4", &source);
+    let scene = checked(&path);
+    let view = SavedView {
+        width: 40,
+        height: 30,
+        samples: Some(40),
+        tree_depth: Some(3),
+        exposure: Some(1.25),
+        ..turned_view(&scene)
+    };
+    let overrides = Overrides {
+        samples: view.samples,
+        tree_depth: view.tree_depth,
+        exposure: view.exposure,
+        ..Overrides::default()
+    };
+    let mut engine = Engine::new(&scene, view.params.clone(), overrides, Backend::Cpu).unwrap();
+    let picture = engine
+        .render(&view.camera, view.width, view.height, &|_| {})
+        .unwrap();
+    let (png, imp4) = save_view(&path, &source, &scene, &view, &picture).unwrap();
+    let text = fs::read_to_string(&imp4).unwrap();
+    assert!(text.contains("exposure = 1.25;"), "{text}");
+    assert_imp4c_reproduces(&imp4, &png, folder.path());
+    for stops in [16.5, f64::NAN] {
+        let bad = SavedView {
+            exposure: Some(stops),
+            ..turned_view(&scene)
+        };
+        assert!(matches!(
+            saved_scene_text(&source, &scene, &bad),
             Err(SaveError::OutOfRange { .. })
         ));
     }

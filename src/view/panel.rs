@@ -168,6 +168,14 @@ fn side_panel(ui: &mut Ui, session: &Session, actions: &mut Vec<Action>) {
     {
         actions.push(Action::Input(Input::SetTreeDepth(depth)));
     }
+    let mut exposure = state.exposure;
+    let (lo, hi) = settings::EXPOSURE.allowed().ends().expect("a closed range");
+    if ui
+        .add(egui::Slider::new(&mut exposure, lo..=hi).text("exposure (stops)"))
+        .changed()
+    {
+        actions.push(Action::Input(Input::SetExposure(exposure)));
+    }
     let status = &session.status;
     ui.label(format!("Backend: {}", status.backend));
     let millis = |d: Option<std::time::Duration>| {

@@ -14,10 +14,10 @@
 //!   except for spliced spans: the camera item is replaced by a freshly
 //!   written block (appended when there is none), each changed param's
 //!   default expression by its value (its range is kept), and the `render`
-//!   block's `width` and `height` (and `samples`, `tree_depth` when given,
-//!   and `view`, `retina`, `orbit`, `opacity` and `depth_cue` as
-//!   [`SavedMode`] says) by the view's, added when missing; a `render`
-//!   block is appended when there is none.
+//!   block's `width` and `height` (and `samples`, `tree_depth` and
+//!   `exposure` when given, and `view`, `retina`, `orbit`, `opacity` and
+//!   `depth_cue` as [`SavedMode`] says) by the view's, added when missing;
+//!   a `render` block is appended when there is none.
 //! - Every number is written in the shortest form that the lexer reads
 //!   back as the same f64, so the saved camera gives the same frame and
 //!   the saved params and opacity the same values, exactly; `fov` is
@@ -46,8 +46,9 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec4;
 
+use super::state::ViewState;
 use crate::ir::settings::{self, Setting};
-use crate::ir::{Camera, Param, Projection, Scene};
+use crate::ir::{Camera, Param, Projection, Scene, ViewMode};
 use crate::render::image::write_png;
 use crate::render::output::Outputs;
 use crate::render::Picture;
@@ -68,8 +69,39 @@ pub struct SavedView {
     pub samples: Option<u32>,
     /// Set when the viewer renders with another `tree_depth` than the scene's.
     pub tree_depth: Option<u32>,
+    /// Set when the viewer shows another `exposure` than the scene's.
+    pub exposure: Option<f64>,
     /// Set when the saved scene must say how the view is shown.
     pub mode: Option<SavedMode>,
+}
+
+impl SavedView {
+    /// What `state` shows of a scene whose own view is `scene_view`, at
+    /// `width` by `height`: the viewer's F12 and the page's download.
+    pub fn of(state: &ViewState, scene_view: ViewMode, width: u32, height: u32) -> SavedView {
+        let (samples, tree_depth) = state.setting_overrides();
+        let mode = match state.view {
+            ViewMode::Volume => Some(SavedMode::Volume {
+                retina: state.retina,
+                yaw: state.orbit().0,
+                pitch: state.orbit().1,
+                opacity: state.opacity(),
+                depth_cue: state.depth_cue,
+            }),
+            // A scene that says `volume` must say `slice` to be seen so.
+            ViewMode::Slice => (scene_view != ViewMode::Slice).then_some(SavedMode::Slice),
+        };
+        SavedView {
+            camera: state.camera(),
+            params: state.param_values(),
+            width,
+            height,
+            samples,
+            tree_depth,
+            exposure: state.exposure_override(),
+            mode,
+        }
+    }
 }
 
 /// How the view is shown, for the saved `render` block.
@@ -408,6 +440,18 @@ fn render_settings(view: &SavedView) -> Result<Vec<(&'static str, String)>, Save
     }
     if let Some(depth) = view.tree_depth {
         settings.push(count(&settings::TREE_DEPTH, depth)?);
+    }
+    if let Some(stops) = view.exposure {
+        let allowed = settings::EXPOSURE.allowed();
+        if !allowed.contains(stops) {
+            let (lo, hi) = allowed.ends().expect("a closed range");
+            return Err(SaveError::OutOfRange {
+                what: "render exposure".into(),
+                value: stops,
+                allowed: format!("{lo} ..= {hi}"),
+            });
+        }
+        settings.push(("exposure", number(stops)));
     }
     match view.mode {
         None => {}

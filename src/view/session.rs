@@ -30,7 +30,7 @@ use std::time::{Duration, Instant};
 
 use super::controls::Action;
 use super::export::MeshExport;
-use super::save::{save_view, SavedMode, SavedView};
+use super::save::{save_view, SavedView};
 use super::state::{DragKind, Input, ViewState};
 use super::worker::{Quality, RenderJob, Reply, Request, Worker};
 use crate::check::{check_file, Checked};
@@ -426,6 +426,7 @@ impl Session {
             orbit: self.state.orbit(),
             opacity: self.state.opacity(),
             depth_cue: self.state.depth_cue,
+            exposure: self.state.exposure,
             version: self.version,
         };
         if !interacting {
@@ -598,29 +599,7 @@ impl Session {
         }
         self.saving = true;
         let job = self.job(area, false, false);
-        let (samples, tree_depth) = self.state.setting_overrides();
-        let mode = match job.view {
-            ViewMode::Volume => Some(SavedMode::Volume {
-                retina: job.retina,
-                yaw: job.orbit.0,
-                pitch: job.orbit.1,
-                opacity: job.opacity,
-                depth_cue: job.depth_cue,
-            }),
-            // A scene that says `volume` must say `slice` to be seen so.
-            ViewMode::Slice => {
-                (self.scene.render.view != ViewMode::Slice).then_some(SavedMode::Slice)
-            }
-        };
-        let view = SavedView {
-            camera: job.camera,
-            params: self.state.param_values(),
-            width: job.width,
-            height: job.height,
-            samples,
-            tree_depth,
-            mode,
-        };
+        let view = SavedView::of(&self.state, self.scene.render.view, job.width, job.height);
         let path = self.path.clone();
         let source = self.source.clone();
         let scene = Arc::clone(&self.scene);

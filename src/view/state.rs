@@ -30,10 +30,13 @@
 //!   offset would leave a look's opacity of 0 or 1 stuck. The depth cue
 //!   is the scene's until the user turns it. Reset returns both, with the
 //!   camera and the orbit, to the scene's.
+//! - The exposure, in stops, is the scene's `render { exposure }` until the
+//!   user sets one, kept within the settings table's range; Reset returns
+//!   it to the scene's.
 //! - A reload keeps the turn, the hyperplane shift, the zoom, the orbit's
 //!   turn, the user's opacity, and every param whose name is still there
-//!   (clamped into its new range); the view, the retina side and the
-//!   depth cue when the user changed them.
+//!   (clamped into its new range); the view, the retina side, the depth
+//!   cue and the exposure when the user changed them.
 
 use std::f64::consts::{PI, TAU};
 
@@ -145,6 +148,8 @@ pub enum Input {
     /// The volume view's opacity per voxel side, clamped into [0, 1].
     SetOpacity(f64),
     SetDepthCue(bool),
+    /// The exposure in stops, clamped into the settings table's range.
+    SetExposure(f64),
 }
 
 /// The whole state the window draws and the renderer reads.
@@ -175,6 +180,8 @@ pub struct ViewState {
     /// The user's opacity, which replaces the look's while set.
     chosen_opacity: Option<f64>,
     pub depth_cue: bool,
+    /// The picture's exposure in stops (both views).
+    pub exposure: f64,
 }
 
 impl ViewState {
@@ -195,6 +202,7 @@ impl ViewState {
             home_opacity: scene.default_look().volume.opacity,
             chosen_opacity: None,
             depth_cue: scene.render.depth_cue,
+            exposure: scene.render.exposure,
         }
     }
 
@@ -221,6 +229,7 @@ impl ViewState {
         next.view = settings.view;
         next.retina = settings.retina;
         next.depth_cue = settings.depth_cue;
+        next.exposure = settings.exposure;
         next
     }
 
@@ -236,6 +245,7 @@ impl ViewState {
             view: chosen(self.view, scene.view),
             retina: chosen(self.retina, scene.retina),
             depth_cue: chosen(self.depth_cue, scene.depth_cue),
+            exposure: chosen(self.exposure, scene.exposure),
             ..Overrides::default()
         }
     }
@@ -329,6 +339,11 @@ impl ViewState {
         (chosen.samples, chosen.tree_depth)
     }
 
+    /// The exposure when the panel changed it from the scene's.
+    pub fn exposure_override(&self) -> Option<f64> {
+        self.chosen_settings().exposure
+    }
+
     pub fn apply(&mut self, input: Input) {
         match input {
             Input::Drag {
@@ -371,6 +386,7 @@ impl ViewState {
                 self.orbit_turn = (0.0, 0.0);
                 self.chosen_opacity = None;
                 self.depth_cue = self.scene_settings.depth_cue;
+                self.exposure = self.scene_settings.exposure;
             }
             Input::TurnBy { plane, angle } => self.turn(plane, angle),
             Input::SetAngle { plane, angle } => {
@@ -406,6 +422,12 @@ impl ViewState {
                 }
             }
             Input::SetDepthCue(on) => self.depth_cue = on,
+            Input::SetExposure(stops) => {
+                let (lo, hi) = settings::EXPOSURE.allowed().ends().expect("a closed range");
+                if !stops.is_nan() {
+                    self.exposure = stops.clamp(lo, hi);
+                }
+            }
         }
     }
 
@@ -904,5 +926,35 @@ mod tests {
         let mut reset = reloaded;
         reset.apply(Input::Reset);
         assert_eq!((reset.opacity(), reset.depth_cue), (0.3, false));
+    }
+
+    #[test]
+    fn the_exposure_is_the_scene_s_until_set_within_the_table_s_range() {
+        let source = BALL.replace(
+            "render { samples = 40; tree_depth = 3; }",
+            "render { exposure = 1; }",
+        );
+        let mut view = ViewState::new(&scene(&source));
+        assert_eq!(view.exposure, 1.0);
+        assert_eq!(view.exposure_override(), None);
+        let untouched = view.reloaded(&scene(&source.replace("exposure = 1;", "exposure = -2;")));
+        assert_eq!(
+            untouched.exposure, -2.0,
+            "an untouched exposure follows the scene"
+        );
+        view.apply(Input::SetExposure(40.0));
+        assert_eq!(view.exposure, 16.0, "clamped into render's exposure range");
+        view.apply(Input::SetExposure(f64::NAN));
+        assert_eq!(view.exposure, 16.0, "NaN changes nothing");
+        view.apply(Input::SetExposure(-0.5));
+        assert_eq!(view.exposure_override(), Some(-0.5));
+        let reloaded = view.reloaded(&scene(&source.replace("exposure = 1;", "")));
+        assert_eq!(
+            reloaded.exposure, -0.5,
+            "a reload keeps the user's exposure"
+        );
+        let mut reset = reloaded;
+        reset.apply(Input::Reset);
+        assert_eq!(reset.exposure, 0.0, "reset gives the scene's back");
     }
 }

@@ -52,6 +52,8 @@ pub struct RenderJob {
     /// The volume view's opacity per voxel side and depth cue.
     pub opacity: f64,
     pub depth_cue: bool,
+    /// The picture's exposure in stops.
+    pub exposure: f64,
     /// The session's count of param, setting and scene changes: a job asks
     /// for the picture of that version.
     pub version: u64,
@@ -328,8 +330,8 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
     }
 }
 
-/// Shows `job`'s view, retina side, orbit, opacity and depth cue from the
-/// next render on.
+/// Shows `job`'s view, retina side, orbit, opacity, depth cue and exposure
+/// from the next render on.
 fn set_view(engine: &mut Engine, job: &RenderJob) -> Result<(), EngineError> {
     let overrides = Overrides {
         view: Some(job.view),
@@ -337,6 +339,7 @@ fn set_view(engine: &mut Engine, job: &RenderJob) -> Result<(), EngineError> {
         orbit: Some(job.orbit),
         opacity: Some(job.opacity),
         depth_cue: Some(job.depth_cue),
+        exposure: Some(job.exposure),
         ..*engine.overrides()
     };
     Ok(engine.set_overrides(overrides)?)

@@ -27,7 +27,7 @@ use imp4::ir::settings::Input as SettingInput;
 use imp4::ir::{Look, Scene, ViewMode};
 use imp4::render::image::{png_bytes, srgb8_pixel};
 use imp4::render::{Backend, Engine, Overrides, Picture};
-use imp4::view::save::{saved_scene_text, SavedMode, SavedView};
+use imp4::view::save::{saved_scene_text, SavedView};
 use imp4::view::state::{DragKind, Input, ViewState};
 use serde::Serialize;
 
@@ -239,27 +239,18 @@ impl Playground {
     pub fn saved_scene(&self) -> Result<String, String> {
         let current = self.current()?;
         let settings = current.overrides.settings(&current.scene.render);
-        let (samples, tree_depth) = current.state.setting_overrides();
-        let mode = match current.state.view {
-            ViewMode::Volume => Some(SavedMode::Volume {
-                retina: current.state.retina,
-                yaw: current.state.orbit().0,
-                pitch: current.state.orbit().1,
-                opacity: current.state.opacity(),
-                depth_cue: current.state.depth_cue,
-            }),
-            ViewMode::Slice => {
-                (current.scene.render.view != ViewMode::Slice).then_some(SavedMode::Slice)
-            }
-        };
+        let shown = SavedView::of(
+            &current.state,
+            current.scene.render.view,
+            settings.width,
+            settings.height,
+        );
+        // The page's own settings (imp4.set) come before the state's.
         let view = SavedView {
-            camera: current.state.camera(),
-            params: current.state.param_values(),
-            width: settings.width,
-            height: settings.height,
-            samples: current.overrides.samples.or(samples),
-            tree_depth: current.overrides.tree_depth.or(tree_depth),
-            mode,
+            samples: current.overrides.samples.or(shown.samples),
+            tree_depth: current.overrides.tree_depth.or(shown.tree_depth),
+            exposure: current.overrides.exposure.or(shown.exposure),
+            ..shown
         };
         saved_scene_text(&current.text, &current.scene, &view).map_err(|e| e.to_string())
     }

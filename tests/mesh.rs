@@ -231,100 +231,144 @@ fn the_tesseract_s_slice_is_a_cube_with_flat_faces_and_sharp_edges_and_corners()
     // At 40.3 degrees, depth 6, two vertices beside their cells pass each
     // other on an edge and are merged (src/mesh/contour.rs, step 4).
     for (turn, depth) in [(20.0, 5), (20.0, 6), (37.0, 5), (40.3, 6), (61.0, 6)] {
-        let sets = [("turn", turn * PI / 180.0)];
-        let params = params(&scene, &sets);
-        let mesh = mesh(&scene, &sets, depth);
-        let geometry = &mesh.surfaces[0].geometry;
-        let at = format!("turn {turn}deg, depth {depth}");
-        let pieces = closed_pieces(geometry);
-        assert_eq!(pieces.len(), 1, "{at}");
-        assert_eq!(pieces[0].euler, 2, "{at}");
-        // A crossing is within CROSSING_MARGIN of its edge of the surface
-        // (moved off a grid corner it nearly meets); a cell's vertex on it.
-        let h = mesh.surfaces[0].stats.cell_size;
-        let tolerance = 2.0 * CROSSING_MARGIN * h;
-        let cube: Vec<DVec3> = geometry
-            .positions
-            .iter()
-            .map(|p| in_cube(&scene, &params, *p))
-            .collect();
-        let faces: Vec<u32> = cube.iter().map(|c| faces_of(*c, tolerance)).collect();
-        for (c, f) in cube.iter().zip(&faces) {
-            assert!(*f != 0, "{at}: vertex {c} is off the cube");
-        }
-        // Flat faces and sharp edges: every triangle lies in one face, so
-        // none cuts across an edge or a corner.
-        for t in &geometry.triangles {
-            let common = t.iter().fold(!0, |bits, &v| bits & faces[v as usize]);
-            assert!(
-                common != 0,
-                "{at}: triangle {:?} is in no face of the cube",
-                t.map(|v| cube[v as usize])
-            );
-        }
-        // Each of the 12 edges is covered by mesh edges on it, end to end
-        // (gaps under the tolerance closed: a crossing may be that near),
-        // and each corner is a vertex.
-        let mut on_edge: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 12];
-        for t in &geometry.triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
-                let both = faces[a] & faces[b];
-                for (e, spans) in on_edge.iter_mut().enumerate() {
-                    // Edge e runs along axis e / 4, its other two axes at
-                    // the signs of bits 0 and 1 of e % 4.
-                    let axis = e / 4;
-                    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-                    let bit = |a: usize, side: usize| 1u32 << (2 * a + side);
-                    let wanted = bit(u, e & 1) | bit(v, e >> 1 & 1);
-                    if both & wanted == wanted {
-                        let (s, t) = (cube[a][axis], cube[b][axis]);
-                        spans.push((s.min(t), s.max(t)));
-                    }
-                }
-            }
-        }
-        for (e, spans) in on_edge.iter_mut().enumerate() {
-            spans.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut covered = (f64::NAN, f64::NAN);
-            for &(from, to) in spans.iter() {
-                if covered.0.is_nan() {
-                    covered = (from, to);
-                } else if from <= covered.1 + tolerance {
-                    covered.1 = covered.1.max(to);
-                } else {
-                    break;
-                }
-            }
-            assert!(
-                covered.0 <= -0.8 + tolerance && covered.1 >= 0.8 - tolerance,
-                "{at}: cube edge {e} is covered by mesh edges only over {covered:?}"
-            );
-        }
-        for corner in 0..8 {
-            let exact = DVec3::new(
-                if corner & 1 == 0 { -0.8 } else { 0.8 },
-                if corner & 2 == 0 { -0.8 } else { 0.8 },
-                if corner & 4 == 0 { -0.8 } else { 0.8 },
-            );
-            let nearest = cube
-                .iter()
-                .map(|c| (*c - exact).length())
-                .fold(f64::INFINITY, f64::min);
-            assert!(
-                nearest < tolerance,
-                "{at}: corner {exact} is {nearest} from a vertex"
-            );
-        }
-        // With every vertex within `tolerance` of its faces, the volume is
-        // within the area times it.
-        let missing = 1.6f64.powi(3) - pieces[0].volume;
-        let bound = 6.0 * 1.6 * 1.6 * tolerance;
+        assert_sharp_cube(&scene, turn, depth);
+    }
+}
+
+/// The sweep that found the folds of issue 24: 30 tilts from 1.3 to 88.3
+/// degrees at depths 4 to 7. Each failing case is named, not only the
+/// first.
+#[test]
+fn a_sweep_of_120_tilts_gives_sharp_cubes_without_self_intersections() {
+    let scene = common::scene_of(CUBE);
+    let cases: Vec<(f64, u32)> = (0..30)
+        .flat_map(|k| (4..=7).map(move |depth| (1.3 + 3.0 * f64::from(k), depth)))
+        .collect();
+    assert_sharp_cubes(&scene, &cases);
+}
+
+/// Tilts drawn at random over the whole range, at depths 4 to 7, a
+/// bounded number of them, the same on every run.
+#[test]
+fn random_tilts_give_sharp_cubes_without_self_intersections() {
+    let scene = common::scene_of(CUBE);
+    let mut rng = common::rng::Rng(24);
+    let cases: Vec<(f64, u32)> = (0..24)
+        .map(|_| (rng.uniform(0.0, 90.0), 4 + rng.uniform(0.0, 3.999) as u32))
+        .collect();
+    assert_sharp_cubes(&scene, &cases);
+}
+
+/// [`assert_sharp_cube`] for each case, listing every case that fails.
+fn assert_sharp_cubes(scene: &Scene, cases: &[(f64, u32)]) {
+    let failed: Vec<&(f64, u32)> = cases
+        .iter()
+        .filter(|(turn, depth)| {
+            let case = || assert_sharp_cube(scene, *turn, *depth);
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(case)).is_err()
+        })
+        .collect();
+    assert!(failed.is_empty(), "failed at (turn, depth) {failed:?}");
+}
+
+/// Checks that the tesseract's slice at `turn` degrees, meshed at
+/// `depth`, is the cube exactly: closed, manifold, free of
+/// self-intersections, every vertex on a face, every triangle in one
+/// face, every edge covered by mesh edges and every corner a vertex.
+fn assert_sharp_cube(scene: &Scene, turn: f64, depth: u32) {
+    let sets = [("turn", turn * PI / 180.0)];
+    let params = params(scene, &sets);
+    let mesh = mesh(scene, &sets, depth);
+    let geometry = &mesh.surfaces[0].geometry;
+    let at = format!("turn {turn}deg, depth {depth}");
+    let pieces = closed_pieces(geometry);
+    assert_eq!(pieces.len(), 1, "{at}");
+    assert_eq!(pieces[0].euler, 2, "{at}");
+    // A crossing is within CROSSING_MARGIN of its edge of the surface
+    // (moved off a grid corner it nearly meets); a cell's vertex on it.
+    let h = mesh.surfaces[0].stats.cell_size;
+    let tolerance = 2.0 * CROSSING_MARGIN * h;
+    let cube: Vec<DVec3> = geometry
+        .positions
+        .iter()
+        .map(|p| in_cube(scene, &params, *p))
+        .collect();
+    let faces: Vec<u32> = cube.iter().map(|c| faces_of(*c, tolerance)).collect();
+    for (c, f) in cube.iter().zip(&faces) {
+        assert!(*f != 0, "{at}: vertex {c} is off the cube");
+    }
+    // Flat faces and sharp edges: every triangle lies in one face, so
+    // none cuts across an edge or a corner.
+    for t in &geometry.triangles {
+        let common = t.iter().fold(!0, |bits, &v| bits & faces[v as usize]);
         assert!(
-            missing.abs() < bound,
-            "{at}: the volume is off by {missing}"
+            common != 0,
+            "{at}: triangle {:?} is in no face of the cube",
+            t.map(|v| cube[v as usize])
         );
     }
+    // Each of the 12 edges is covered by mesh edges on it, end to end
+    // (gaps under the tolerance closed: a crossing may be that near),
+    // and each corner is a vertex.
+    let mut on_edge: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 12];
+    for t in &geometry.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+            let both = faces[a] & faces[b];
+            for (e, spans) in on_edge.iter_mut().enumerate() {
+                // Edge e runs along axis e / 4, its other two axes at
+                // the signs of bits 0 and 1 of e % 4.
+                let axis = e / 4;
+                let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                let bit = |a: usize, side: usize| 1u32 << (2 * a + side);
+                let wanted = bit(u, e & 1) | bit(v, e >> 1 & 1);
+                if both & wanted == wanted {
+                    let (s, t) = (cube[a][axis], cube[b][axis]);
+                    spans.push((s.min(t), s.max(t)));
+                }
+            }
+        }
+    }
+    for (e, spans) in on_edge.iter_mut().enumerate() {
+        spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut covered = (f64::NAN, f64::NAN);
+        for &(from, to) in spans.iter() {
+            if covered.0.is_nan() {
+                covered = (from, to);
+            } else if from <= covered.1 + tolerance {
+                covered.1 = covered.1.max(to);
+            } else {
+                break;
+            }
+        }
+        assert!(
+            covered.0 <= -0.8 + tolerance && covered.1 >= 0.8 - tolerance,
+            "{at}: cube edge {e} is covered by mesh edges only over {covered:?}"
+        );
+    }
+    for corner in 0..8 {
+        let exact = DVec3::new(
+            if corner & 1 == 0 { -0.8 } else { 0.8 },
+            if corner & 2 == 0 { -0.8 } else { 0.8 },
+            if corner & 4 == 0 { -0.8 } else { 0.8 },
+        );
+        let nearest = cube
+            .iter()
+            .map(|c| (*c - exact).length())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < tolerance,
+            "{at}: corner {exact} is {nearest} from a vertex"
+        );
+    }
+    // With every vertex within `tolerance` of its faces, the volume is
+    // within the area times it.
+    let missing = 1.6f64.powi(3) - pieces[0].volume;
+    let bound = 6.0 * 1.6 * 1.6 * tolerance;
+    assert!(
+        missing.abs() < bound,
+        "{at}: the volume is off by {missing}"
+    );
 }
 
 #[test]

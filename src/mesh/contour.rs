@@ -6,7 +6,7 @@
 //! normals (G's gradient) and triangles, counter-clockwise seen from
 //! outside (where G > 0).
 //!
-//! The scheme, in four steps:
+//! The scheme, in five steps:
 //! 1. G is evaluated once per grid corner (the full tape, so that every
 //!    cell sharing a corner reads the same number); a corner is inside
 //!    where G <= 0 (NaN is outside). Cells across a face with a sign
@@ -40,15 +40,25 @@
 //!    both triangles, are merged at their midpoint and the segment's two
 //!    triangles dropped: an edge collapse, made only where the two fans
 //!    share no other crossing.
+//! 5. A triangle that faces against G's gradient at one of its crossings
+//!    is folded over its neighbours: where a feature runs within a few
+//!    thousandths of a cell of a grid line, a crossing lies that near the
+//!    feature, and a vertex placed on the feature can pass it. Each such
+//!    triangle is flipped with the triangle across one of its edges, where
+//!    both new triangles face the surface's way at their crossings and
+//!    the new edge is new. The two new triangles cover the quad the old
+//!    two did, so where that quad lies in one face of the feature (at
+//!    every fold the tests have found) the feature stays sharp. A fold
+//!    that no flip mends would stay; the tests have found none.
 //!
 //! What holds: each segment is the edge of exactly two triangles, one on
 //! each side of its face, walked in opposite directions, and each fan's
 //! spokes are shared by two of its triangles: the mesh is closed and
 //! consistently oriented. Each crossing's star is the fans of the four
 //! cells around its edge, a disc; each cycle vertex's star is its fan: so
-//! it is manifold. A flip keeps all of that, and so does a merge (the
-//! two fans, less the segment's triangles, form one disc: the link
-//! condition). Every grid corner on the
+//! it is manifold. A flip (steps 4 and 5) keeps all of that, and so does
+//! a merge (the two fans, less the segment's triangles, form one disc:
+//! the link condition). Every grid corner on the
 //! cube's border is outside (G > 0 beyond the slice's bounds), so no cell
 //! beyond the grid is ever needed.
 
@@ -321,6 +331,7 @@ pub fn contour(field: &SliceField, grid: &Grid, params: &[f64], cells: Vec<u64>)
     }
     collapse_crossed_features(&mut geometry, &feature);
     flip_features(&mut geometry, &feature);
+    untangle(&mut geometry, crossings.len());
     drop_unused(&mut geometry);
     geometry
 }
@@ -642,5 +653,110 @@ fn flip_features(geometry: &mut Geometry, feature: &[bool]) {
         geometry.triangles[i] = new1;
         geometry.triangles[j] = new2;
         diagonals.insert((c1.min(c2), c1.max(c2)));
+    }
+}
+
+/// Whether triangle `t` faces against, or across, G's gradient at one of
+/// its crossings (the vertices below `crossings`).
+fn folded(geometry: &Geometry, crossings: usize, t: [u32; 3]) -> bool {
+    let n = triangle_normal(geometry, t);
+    t.iter()
+        .any(|&v| (v as usize) < crossings && n.dot(geometry.normals[v as usize]) <= 0.0)
+}
+
+/// Step 5 of the module doc: each folded triangle is flipped with the
+/// triangle across one of its edges, where both new triangles have a
+/// crossing, face the way the surface does at each of them, and the new
+/// edge is new. Each flip leaves one folded triangle fewer at least, so
+/// the loop ends.
+fn untangle(geometry: &mut Geometry, crossings: usize) {
+    let mut queue: Vec<usize> = (0..geometry.triangles.len())
+        .filter(|&i| folded(geometry, crossings, geometry.triangles[i]))
+        .collect();
+    if queue.is_empty() {
+        return;
+    }
+    // A flip of a folded triangle t reads the triangles that touch t's
+    // vertices (the one across an edge of t, and the edges at t's far
+    // vertex), and writes one of them and t: so only those need indexing.
+    let near: KeySet<u32> = queue.iter().flat_map(|&i| geometry.triangles[i]).collect();
+    let mut by_edge: KeyMap<(u32, u32), usize> = KeyMap::default();
+    for (i, t) in geometry.triangles.iter().enumerate() {
+        if t.iter().any(|v| near.contains(v)) {
+            for k in 0..3 {
+                by_edge.insert((t[k], t[(k + 1) % 3]), i);
+            }
+        }
+    }
+    let has_crossing = |t: [u32; 3]| t.iter().any(|&v| (v as usize) < crossings);
+    while let Some(i) = queue.pop() {
+        let t = geometry.triangles[i];
+        if !folded(geometry, crossings, t) {
+            continue;
+        }
+        for k in 0..3 {
+            // t = (u, v, p) and the triangle across u -> v is (v, u, q):
+            // the quad u, q, v, p, split along p -> q instead.
+            let (u, v, p) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            let Some(&j) = by_edge.get(&(v, u)) else {
+                continue;
+            };
+            let s = geometry.triangles[j];
+            let q = s
+                .into_iter()
+                .find(|&w| w != u && w != v)
+                .expect("a triangle");
+            if p == q || by_edge.contains_key(&(p, q)) || by_edge.contains_key(&(q, p)) {
+                continue;
+            }
+            let (a, b) = ([u, q, p], [v, p, q]);
+            let fits = |t: [u32; 3]| has_crossing(t) && !folded(geometry, crossings, t);
+            if !(fits(a) && fits(b)) {
+                continue;
+            }
+            for old in [t, s] {
+                for k in 0..3 {
+                    by_edge.remove(&(old[k], old[(k + 1) % 3]));
+                }
+            }
+            for (new, index) in [(a, i), (b, j)] {
+                for k in 0..3 {
+                    by_edge.insert((new[k], new[(k + 1) % 3]), index);
+                }
+            }
+            geometry.triangles[i] = a;
+            geometry.triangles[j] = b;
+            break;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_folded_triangle_is_flipped_with_its_neighbour() {
+        // In the plane z = 0, facing +z: (u, v, p) is clockwise, folded
+        // over (v, u, q); the diagonal p -> q makes two that face +z.
+        let mut geometry = Geometry {
+            positions: vec![
+                DVec3::new(0.0, 0.0, 0.0),
+                DVec3::new(2.0, 0.0, 0.0),
+                DVec3::new(1.0, -0.2, 0.0),
+                DVec3::new(1.0, -1.0, 0.0),
+            ],
+            normals: vec![DVec3::Z; 4],
+            triangles: vec![[0, 1, 2], [1, 0, 3]],
+        };
+        assert!(folded(&geometry, 4, geometry.triangles[0]));
+        untangle(&mut geometry, 4);
+        assert_eq!(geometry.triangles, [[0, 3, 2], [1, 2, 3]]);
+        assert!(geometry.triangles.iter().all(|&t| !folded(&geometry, 4, t)));
+        // A fold that no flip mends (the other diagonal folds too) stays.
+        geometry.positions[2] = DVec3::new(3.0, -0.2, 0.0);
+        geometry.triangles = vec![[0, 1, 2], [1, 0, 3]];
+        untangle(&mut geometry, 4);
+        assert_eq!(geometry.triangles, [[0, 1, 2], [1, 0, 3]]);
     }
 }

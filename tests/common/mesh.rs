@@ -1,8 +1,10 @@
 //! Checks of a triangle mesh that a user of an exported slice relies on:
-//! closed, manifold and consistently oriented ([`components`]), and free
-//! of self-intersections ([`self_intersections`]).
+//! closed, manifold and consistently oriented ([`components`]), free of
+//! self-intersections ([`self_intersections`]), and near its surface
+//! ([`closest_on_triangle`], [`sphere_points`] to sample a sphere).
 
 use std::collections::HashMap;
+use std::f64::consts::PI;
 
 use glam::DVec3;
 
@@ -260,4 +262,51 @@ fn cones_overlap([a, b]: [DVec3; 2], [c, d]: [DVec3; 2]) -> bool {
     [line, -line]
         .iter()
         .any(|&u| within(u, [a, b]) && within(u, [c, d]))
+}
+
+/// The closest point of triangle abc to p (Ericson, Real-Time Collision
+/// Detection 5.1.5).
+pub fn closest_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + d1 / (d1 - d3) * ab;
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + d2 / (d2 - d6) * ac;
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+    }
+    let denom = 1.0 / (va + vb + vc);
+    a + ab * (vb * denom) + ac * (vc * denom)
+}
+
+/// Points spread over the unit sphere (a Fibonacci lattice).
+pub fn sphere_points(n: usize) -> Vec<DVec3> {
+    let golden = PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let y = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - y * y).sqrt();
+            let phi = golden * i as f64;
+            DVec3::new(r * phi.cos(), y, r * phi.sin())
+        })
+        .collect()
 }

@@ -6,7 +6,13 @@
 //! interleaved, so that all three see the same machine load, and each
 //! row reports the median over the rounds.
 //!
-//! Usage: `cargo run --release -- [--rounds N] [--perspective] [--png DIR]`.
+//! With `--mesh`, it meshes the same cross-section with imp4's mesher and
+//! fidget's instead ([`mesh`]).
+//!
+//! Usage: `cargo run --release -- [--rounds N] [--perspective] [--png DIR]`,
+//! or `cargo run --release -- --mesh [--rounds N]`.
+
+mod mesh;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -35,6 +41,7 @@ struct Args {
     rounds: usize,
     perspective: bool,
     png: Option<PathBuf>,
+    mesh: bool,
 }
 
 fn args() -> Args {
@@ -42,25 +49,33 @@ fn args() -> Args {
         rounds: 5,
         perspective: false,
         png: None,
+        mesh: false,
     };
+    let mut rounds = None;
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
         match arg.as_str() {
             "--rounds" => {
-                args.rounds = it
+                rounds = it
                     .next()
                     .and_then(|n| n.parse().ok())
                     .filter(|&n| n > 0)
                     .expect("--rounds takes a positive number")
+                    .into()
             }
             "--perspective" => args.perspective = true,
+            "--mesh" => args.mesh = true,
             "--png" => args.png = Some(it.next().expect("--png takes a folder").into()),
             _ => {
-                eprintln!("usage: imp4-peer-fidget [--rounds N] [--perspective] [--png DIR]");
+                eprintln!(
+                    "usage: imp4-peer-fidget [--rounds N] [--perspective] [--png DIR] | --mesh [--rounds N]"
+                );
                 std::process::exit(2);
             }
         }
     }
+    // A mesh round takes seconds at depth 10: three by default.
+    args.rounds = rounds.unwrap_or(if args.mesh { 3 } else { 5 });
     args
 }
 
@@ -187,6 +202,10 @@ fn main() {
             imp4::diagnostics::render(&checked.sources, &checked.problems)
         );
     };
+    if args.mesh {
+        mesh::run(&scene, &fidget_tiger(), args.rounds, load);
+        return;
+    }
     let build_start = Instant::now();
     let overrides = Overrides {
         trees: TreeScope::View,

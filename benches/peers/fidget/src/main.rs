@@ -58,7 +58,7 @@ fn args() -> Args {
             "--rounds" => {
                 rounds = it
                     .next()
-                    .and_then(|n| n.parse().ok())
+                    .and_then(|n| n.parse::<usize>().ok())
                     .filter(|&n| n > 0)
                     .expect("--rounds takes a positive number")
                     .into()

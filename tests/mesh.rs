@@ -60,15 +60,36 @@ fn checked_pieces(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<Component>
     pieces
 }
 
-/// F of surface `index` at the slice's point `p`, and its 4D gradient's size.
+/// F of surface `index` at the slice's point `p`.
 fn field_at(scene: &Scene, params: &[f64], index: usize, p: DVec3) -> f64 {
     let look = scene.look(params).unwrap();
     let frame = Frame::new(&look.camera);
     let world = look.camera.to + p.x * frame.right + p.y * frame.up + p.z * frame.back;
     let local: DVec4 = look.rotations[index].transpose() * world;
+    field_in_local(scene, params, index, local)
+}
+
+fn field_in_local(scene: &Scene, params: &[f64], index: usize, local: DVec4) -> f64 {
     scene.surfaces[index]
         .field
         .eval_point(local.to_array(), params)
+}
+
+/// |F| / |grad F| at the slice's point `p`: how far from F = 0 it is, to
+/// first order, whatever F's scale (the 4D gradient by central differences).
+fn distance_estimate(scene: &Scene, params: &[f64], index: usize, p: DVec3) -> f64 {
+    let look = scene.look(params).unwrap();
+    let frame = Frame::new(&look.camera);
+    let world = look.camera.to + p.x * frame.right + p.y * frame.up + p.z * frame.back;
+    let local: DVec4 = look.rotations[index].transpose() * world;
+    let step = 1e-6;
+    let gradient = DVec4::from_array(std::array::from_fn(|axis| {
+        let offset = DVec4::AXES[axis] * step;
+        let ahead = field_in_local(scene, params, index, local + offset);
+        let behind = field_in_local(scene, params, index, local - offset);
+        (ahead - behind) / (2.0 * step)
+    }));
+    field_in_local(scene, params, index, local).abs() / gradient.length()
 }
 
 #[test]
@@ -407,10 +428,16 @@ fn the_tiger_s_slices_are_closed_and_manifold_on_the_surface() {
             let pieces = closed_pieces(geometry);
             assert!(!pieces.is_empty(), "{} at r = {r}", surface.name);
             assert!(pieces.iter().all(|p| p.volume > 0.0), "{pieces:?}");
+            // The tiger's slices are smooth and inside the domain: every
+            // vertex is on F = 0 within a thousandth of a cell (docs/mesh.md).
             let h = surface.stats.cell_size;
             for p in &geometry.positions {
-                let f = field_at(&scene, &params, index, *p);
-                assert!(f.abs() < h, "{} at {p}: F = {f}", surface.name);
+                let distance = distance_estimate(&scene, &params, index, *p);
+                assert!(
+                    distance < 1e-3 * h,
+                    "{} at {p}: |F| / |grad F| = {distance} for a cell of {h}",
+                    surface.name
+                );
             }
         }
     }

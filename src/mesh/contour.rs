@@ -26,7 +26,9 @@
 //!    cell's vertex the same way). Each cycle gets a vertex: the QEF's
 //!    minimiser ([`super::qef`]) of its crossings in the cell, or on an
 //!    edge or corner up to a cell beside it, moved onto G = 0 by Newton
-//!    steps that stay in the cell (the mass point instead, in a cell with
+//!    steps that stay within that reach of the cell (a tightly curved
+//!    patch can read as an edge whose tangent planes meet off the
+//!    surface; the steps bring it back) (the mass point instead, in a cell with
 //!    several cycles, so that their fans keep apart), and a fan of
 //!    triangles from it to the cycle.
 //! 4. Where two fans meet along a segment whose two cycle vertices both
@@ -474,7 +476,10 @@ fn cell_patches(
                 true => qef::minimiser_in(&points, &normals, lo, hi),
                 false => mass,
             };
-            let position = project(probe, start, lo, hi);
+            // A vertex the QEF put beside the cell (a feature within REACH)
+            // may move onto G = 0 within that reach too.
+            let reach = qef::REACH * (hi - lo).max_element();
+            let position = project(probe, start, lo - reach, hi + reach);
             let mean = normals.iter().sum::<DVec3>();
             let (_, gradient) = probe.gradient(position);
             let feature = normals

@@ -60,15 +60,6 @@ fn checked_pieces(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<Component>
     pieces
 }
 
-/// F of surface `index` at the slice's point `p`.
-fn field_at(scene: &Scene, params: &[f64], index: usize, p: DVec3) -> f64 {
-    let look = scene.look(params).unwrap();
-    let frame = Frame::new(&look.camera);
-    let world = look.camera.to + p.x * frame.right + p.y * frame.up + p.z * frame.back;
-    let local: DVec4 = look.rotations[index].transpose() * world;
-    field_in_local(scene, params, index, local)
-}
-
 fn field_in_local(scene: &Scene, params: &[f64], index: usize, local: DVec4) -> f64 {
     scene.surfaces[index]
         .field

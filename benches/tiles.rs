@@ -1,0 +1,133 @@
+//! Issue 22's CPU measures, side by side in one run: the tiger in
+//! perspective at 1024 x 768, end to end (`Renderer::new`, so the tree
+//! build, then `render_cpu`), with the scene's tree depth against plain
+//! sampling (`tree_depth = 0`), sampled and certified roots; the fidget
+//! peer's orthographic cross-section (benches/peers/fidget) at 1024 x 1024;
+//! and the tiger's 128^3 retina. Each row is the median of the rounds,
+//! which interleave the renders so that all see the same load. Run with
+//! `cargo bench --bench tiles`; without `--bench` it is a smoke test at
+//! 64 x 48 and one round. The table goes into docs/performance.md.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+#[allow(dead_code)] // this bench takes what it needs of the shared helpers
+mod common;
+
+use imp4::check::check_file;
+use imp4::ir::{Roots, Scene, ViewMode};
+use imp4::render::{Overrides, Picture, RenderStats, Renderer};
+
+/// One render to time: its name, its scene and its overrides.
+struct Case {
+    name: &'static str,
+    scene: usize,
+    overrides: Overrides,
+}
+
+/// Checks, builds and renders a case; the time of all of it.
+fn run(scene: &Scene, overrides: Overrides) -> (Duration, Picture, RenderStats) {
+    let start = Instant::now();
+    let renderer = Renderer::new(scene, scene.default_params(), overrides).unwrap();
+    let (picture, stats) = renderer.render_cpu(&|| ());
+    (start.elapsed(), picture, stats)
+}
+
+fn main() {
+    let measuring = common::measuring();
+    let (width, height, side, retina) = if measuring {
+        (1024, 768, 1024, 128)
+    } else {
+        (64, 48, 64, 8)
+    };
+    let rounds = if measuring { 5 } else { 1 };
+    let root = env!("CARGO_MANIFEST_DIR");
+    let scenes: Vec<Scene> = ["examples/tiger.imp4", "benches/peers/fidget/cross_section.imp4"]
+        .iter()
+        .map(|path| check_file(&Path::new(root).join(path)).unwrap().scene.unwrap())
+        .collect();
+    let depth = common::tree_depth(scenes[0].render.tree_depth);
+    let tiger = |tree_depth, roots| Overrides {
+        width: Some(width),
+        height: Some(height),
+        tree_depth: Some(tree_depth),
+        roots: Some(roots),
+        ..Overrides::default()
+    };
+    let cases = [
+        Case {
+            name: "tiger 1024x768 plain sampling",
+            scene: 0,
+            overrides: tiger(0, Roots::Sampled),
+        },
+        Case {
+            name: "tiger 1024x768 default",
+            scene: 0,
+            overrides: tiger(depth, Roots::Sampled),
+        },
+        Case {
+            name: "tiger 1024x768 default, certified",
+            scene: 0,
+            overrides: tiger(depth, Roots::Certified),
+        },
+        Case {
+            name: "cross-section 1024x1024 default",
+            scene: 1,
+            overrides: Overrides {
+                width: Some(side),
+                height: Some(side),
+                tree_depth: Some(common::tree_depth(scenes[1].render.tree_depth)),
+                ..Overrides::default()
+            },
+        },
+        Case {
+            name: "tiger retina 128^3 default",
+            scene: 0,
+            overrides: Overrides {
+                view: Some(ViewMode::Volume),
+                retina: Some(retina),
+                tree_depth: Some(depth),
+                ..Overrides::default()
+            },
+        },
+    ];
+    let mut times = vec![Vec::new(); cases.len()];
+    let mut last = Vec::new();
+    for _ in 0..rounds {
+        last.clear();
+        for (case, times) in cases.iter().zip(&mut times) {
+            let (time, picture, stats) = run(&scenes[case.scene], case.overrides);
+            times.push(time);
+            last.push((picture, stats));
+        }
+    }
+    let medians: Vec<f64> = times
+        .into_iter()
+        .map(|t| common::median(t).as_secs_f64())
+        .collect();
+    println!("| render (end to end, CPU) | time | F evals/pixel | hits |");
+    println!("|---|---|---|---|");
+    for ((case, time), (picture, stats)) in cases.iter().zip(&medians).zip(&last) {
+        let pixels = f64::from(picture.width) * f64::from(picture.height);
+        println!(
+            "| {} | {:.1} ms | {:.2} | {} |",
+            case.name,
+            1e3 * time,
+            stats.evaluations as f64 / pixels,
+            stats.hits,
+        );
+    }
+    println!();
+    println!(
+        "plain / default = {:.2}x, certified / sampled = {:.2}x, retina / slice = {:.2}x; \
+         default and plain pictures {}",
+        medians[0] / medians[1],
+        medians[2] / medians[1],
+        medians[4] / medians[1],
+        if last[0].0 == last[1].0 {
+            "equal"
+        } else {
+            "DIFFER"
+        }
+    );
+}

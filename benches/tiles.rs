@@ -4,8 +4,10 @@
 //! sampling (`tree_depth = 0`), sampled and certified roots; the fidget
 //! peer's orthographic cross-section (benches/peers/fidget) at 1024 x 1024;
 //! and the tiger's 128^3 retina. Each row is the median of the rounds,
-//! which interleave the renders so that all see the same load. Run with
-//! `cargo bench --bench tiles`; without `--bench` it is a smoke test at
+//! which interleave the renders so that all see the same load, with the
+//! screen-space tiles live and tested at each level. Run with
+//! `cargo bench --bench tiles`; words after `--` keep only the renders
+//! whose name contains one; without `--bench` it is a smoke test at
 //! 64 x 48 and one round. The table goes into docs/performance.md.
 
 use std::path::Path;
@@ -42,10 +44,18 @@ fn main() {
     };
     let rounds = if measuring { 5 } else { 1 };
     let root = env!("CARGO_MANIFEST_DIR");
-    let scenes: Vec<Scene> = ["examples/tiger.imp4", "benches/peers/fidget/cross_section.imp4"]
-        .iter()
-        .map(|path| check_file(&Path::new(root).join(path)).unwrap().scene.unwrap())
-        .collect();
+    let scenes: Vec<Scene> = [
+        "examples/tiger.imp4",
+        "benches/peers/fidget/cross_section.imp4",
+    ]
+    .iter()
+    .map(|path| {
+        check_file(&Path::new(root).join(path))
+            .unwrap()
+            .scene
+            .unwrap()
+    })
+    .collect();
     let depth = common::tree_depth(scenes[0].render.tree_depth);
     let tiger = |tree_depth, roots| Overrides {
         width: Some(width),
@@ -56,22 +66,22 @@ fn main() {
     };
     let cases = [
         Case {
-            name: "tiger 1024x768 plain sampling",
+            name: "tiger 1024x768 plain",
             scene: 0,
             overrides: tiger(0, Roots::Sampled),
         },
         Case {
-            name: "tiger 1024x768 default",
+            name: "tiger 1024x768 sampled",
             scene: 0,
             overrides: tiger(depth, Roots::Sampled),
         },
         Case {
-            name: "tiger 1024x768 default, certified",
+            name: "tiger 1024x768 certified",
             scene: 0,
             overrides: tiger(depth, Roots::Certified),
         },
         Case {
-            name: "cross-section 1024x1024 default",
+            name: "cross-section 1024x1024",
             scene: 1,
             overrides: Overrides {
                 width: Some(side),
@@ -81,7 +91,7 @@ fn main() {
             },
         },
         Case {
-            name: "tiger retina 128^3 default",
+            name: "tiger retina 128^3",
             scene: 0,
             overrides: Overrides {
                 view: Some(ViewMode::Volume),
@@ -91,6 +101,13 @@ fn main() {
             },
         },
     ];
+    let words: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
+    let cases: Vec<Case> = (cases.into_iter())
+        .filter(|case| words.is_empty() || words.iter().any(|w| case.name.contains(w.as_str())))
+        .collect();
     let mut times = vec![Vec::new(); cases.len()];
     let mut last = Vec::new();
     for _ in 0..rounds {
@@ -105,17 +122,26 @@ fn main() {
         .into_iter()
         .map(|t| common::median(t).as_secs_f64())
         .collect();
-    println!("| render (end to end, CPU) | time | F evals/pixel | hits |");
-    println!("|---|---|---|---|");
+    println!(
+        "| render (end to end, CPU) | time | F evals/pixel | hits | tiles live/tested by level |"
+    );
+    println!("|---|---|---|---|---|");
     for ((case, time), (picture, stats)) in cases.iter().zip(&medians).zip(&last) {
         let pixels = f64::from(picture.width) * f64::from(picture.height);
+        let tiles: Vec<String> = (stats.tiles.live.iter().zip(&stats.tiles.tested))
+            .map(|(live, tested)| format!("{live}/{tested}"))
+            .collect();
         println!(
-            "| {} | {:.1} ms | {:.2} | {} |",
+            "| {} | {:.1} ms | {:.2} | {} | {} |",
             case.name,
             1e3 * time,
             stats.evaluations as f64 / pixels,
             stats.hits,
+            tiles.join(", "),
         );
+    }
+    if cases.len() < 5 {
+        return;
     }
     println!();
     println!(

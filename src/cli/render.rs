@@ -40,7 +40,7 @@ use crate::render::formats::{check_volume, DepthFormat, ImageFormat};
 use crate::render::gpu::GpuError;
 use crate::render::nrrd::{write_colors, write_depths};
 use crate::render::output::{check_writable, is_stdout, OutputError, Outputs};
-use crate::render::{Backend, BuildProgress, Engine, Overrides, TreeScope};
+use crate::render::{Backend, BuildProgress, Engine, Overrides, TileStats, TreeScope};
 
 use super::farm;
 use super::flags::RenderArgs;
@@ -251,10 +251,11 @@ fn render_report(engine: &Engine, volume: bool, width: u32, height: u32) -> Opti
             String::new()
         };
         Some(format!(
-            "rendered {what} on the CPU{composited} in {:.3?} ({} hits, {:.1} F evaluations{enclosures} per {unit})",
+            "rendered {what} on the CPU{composited} in {:.3?} ({} hits, {:.1} F evaluations{enclosures} per {unit}){}",
             engine.render_time(),
             stats.hits,
             per_ray(stats.evaluations),
+            tile_report(&stats.tiles),
         ))
     } else {
         engine.gpu().map(|gpu| {
@@ -265,6 +266,27 @@ fn render_report(engine: &Engine, volume: bool, width: u32, height: u32) -> Opti
             )
         })
     }
+}
+
+/// The `-v` line of the screen-space tiles, after a newline, if the render
+/// used them: the live and tested tiles of each level, root tiles first,
+/// and the live leaves' tape lengths against the full tape's.
+fn tile_report(tiles: &TileStats) -> String {
+    if tiles.tested.is_empty() {
+        return String::new();
+    }
+    let levels: Vec<String> = (tiles.live.iter().zip(&tiles.tested))
+        .map(|(live, tested)| format!("{live}/{tested}"))
+        .collect();
+    let leaves = tiles.live_leaves();
+    format!(
+        "\ntiles live/tested by level: {}; leaf tapes {:.1} instructions on average ({} to {}) of {}",
+        levels.join(", "),
+        tiles.leaf_instructions as f64 / leaves.max(1) as f64,
+        tiles.leaf_shortest,
+        tiles.leaf_longest,
+        tiles.full_instructions,
+    )
 }
 
 /// Checks a still's outputs before any work: each extension names a format

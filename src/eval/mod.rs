@@ -10,7 +10,10 @@
 //! [`IntervalEvaluator`] (enclosures, for the 16-tree); [`Scratch`] runs
 //! any tape with the same buffers, and [`Tape::prune`] (`prune.rs`)
 //! simplifies a tape by the `min`s and `max`s an interval evaluation over a
-//! box decided, for the 16-tree's sub-boxes of that box.
+//! box decided, for the 16-tree's sub-boxes of that box (and
+//! [`Tape::prune_exact`] for the screen-space tiles, which evaluate points
+//! with it); [`Lanes`] (`lanes.rs`) evaluates a tape at [`LANES`] points
+//! at once.
 //!
 //! Invariants:
 //! - Every operand of instruction `i` is a slot `< i`, so evaluation is one
@@ -24,10 +27,12 @@
 //! One generic evaluator serves every number type through [`Value`], so
 //! the inner loop (a single `match` per instruction) exists once.
 
+mod lanes;
 mod prune;
 #[cfg(test)]
 mod tests;
 
+pub use lanes::{Lanes, LANES};
 pub use prune::PruneScratch;
 
 use crate::interval::{self, Interval};

@@ -28,10 +28,20 @@
 //!   (F undefined there: the full tape discards the cell, the pruned one
 //!   may keep it) or NaI (the full tape keeps it, the pruned one may
 //!   not). Pruning saves time: the descendants evaluate fewer instructions.
+//!
+//! [`Tape::prune_exact`] is the stricter pruning that the screen-space
+//! tiles (`src/render/tiles.rs`) evaluate points with: it decides a `min`
+//! or `max` only where both operands are *sure* over X (every instruction
+//! under them has a finite, proper interval and an argument inside its
+//! op's domain, so each is a number at every point of X, inside its
+//! interval) and one lies strictly on the chosen side. Then, at every
+//! point of X and over every box Y inside X, the pruned tape computes the
+//! full tape's value and enclosure bit for bit, NaN and the sign of zero
+//! included: a picture drawn with it is the picture of the full tape.
 
 use super::{Instruction, Tape};
 use crate::interval::Interval;
-use crate::ir::BinaryOp;
+use crate::ir::{BinaryOp, UnaryOp};
 
 /// The buffers of [`Tape::prune`], one set per worker.
 #[derive(Clone, Debug, Default)]
@@ -43,6 +53,8 @@ pub struct PruneScratch {
     live: Vec<bool>,
     /// The instruction's index in the pruned tape (for the live ones).
     renumber: Vec<u32>,
+    /// Whether each instruction is sure over the box ([`Tape::prune_exact`]).
+    sure: Vec<bool>,
 }
 
 impl Tape {
@@ -55,13 +67,59 @@ impl Tape {
     /// If `slots` is shorter than the tape.
     pub fn prune(&self, slots: &[Interval], scratch: &mut PruneScratch, out: &mut Tape) -> bool {
         let slots = &slots[..self.len()];
+        self.prune_by(|op, a, b| chosen(op, slots[a], slots[b]), scratch, out)
+    }
+
+    /// [`Tape::prune`] deciding only the `min`s and `max`s whose operands
+    /// are both sure over the box and strictly apart (see the module doc),
+    /// so that the pruned tape's values are the full tape's bit for bit.
+    ///
+    /// # Panics
+    /// If `slots` is shorter than the tape.
+    pub fn prune_exact(
+        &self,
+        slots: &[Interval],
+        scratch: &mut PruneScratch,
+        out: &mut Tape,
+    ) -> bool {
+        let slots = &slots[..self.len()];
+        let mut sure = std::mem::take(&mut scratch.sure);
+        sure.clear();
+        for (i, instruction) in self.instructions.iter().enumerate() {
+            let operands_sure = instruction.operands().all(|a| sure[a as usize]);
+            sure.push(operands_sure && is_sure(instruction, slots[i], slots));
+        }
+        let decided = self.prune_by(
+            |op, a, b| {
+                let (x, y) = (slots[a], slots[b]);
+                let apart = x.hi < y.lo || y.hi < x.lo;
+                (sure[a] && sure[b] && apart)
+                    .then(|| chosen(op, x, y))
+                    .flatten()
+            },
+            scratch,
+            out,
+        );
+        scratch.sure = sure;
+        decided
+    }
+
+    /// Prunes by `choose(op, a, b)`, the operand (left or right) that a
+    /// `min` or `max` of slots a and b returns everywhere in the box, if
+    /// one does.
+    fn prune_by(
+        &self,
+        choose: impl Fn(BinaryOp, usize, usize) -> Option<Operand>,
+        scratch: &mut PruneScratch,
+        out: &mut Tape,
+    ) -> bool {
         let alias = &mut scratch.alias;
         alias.clear();
         let mut decided = false;
         for (i, instruction) in self.instructions.iter().enumerate() {
             let read = match *instruction {
                 Instruction::Binary(op @ (BinaryOp::Min | BinaryOp::Max), a, b) => {
-                    match chosen(op, slots[a as usize], slots[b as usize]) {
+                    match choose(op, a as usize, b as usize) {
                         Some(Operand::Left) => Some(a),
                         Some(Operand::Right) => Some(b),
                         None => None,
@@ -114,6 +172,38 @@ impl Tape {
         out.param_count = self.param_count;
         true
     }
+}
+
+/// Whether `instruction`, whose operands are sure, is sure with the
+/// interval `value` over the box, given the intervals `slots` of its
+/// operands: `value` is finite and proper (so no point of the box gives
+/// an infinity, a NaN from one, or a pole), and every argument is inside
+/// the op's domain (so no point gives a NaN either, nor `atan2` a zero of
+/// the sign the interval cannot keep).
+fn is_sure(instruction: &Instruction, value: Interval, slots: &[Interval]) -> bool {
+    let finite = value.lo.is_finite() && value.hi.is_finite() && value.lo <= value.hi;
+    let arg = |a: u32| slots[a as usize];
+    finite
+        && match *instruction {
+            Instruction::Unary(op, a) => {
+                let x = arg(a);
+                match op {
+                    UnaryOp::Sqrt => x.lo >= 0.0,
+                    UnaryOp::Ln => x.lo > 0.0,
+                    UnaryOp::Asin | UnaryOp::Acos => -1.0 <= x.lo && x.hi <= 1.0,
+                    UnaryOp::Acosh => x.lo >= 1.0,
+                    UnaryOp::Atanh => -1.0 < x.lo && x.hi < 1.0,
+                    _ => true,
+                }
+            }
+            Instruction::Binary(op, a, b) => match op {
+                BinaryOp::Div => arg(b).lo > 0.0 || arg(b).hi < 0.0,
+                BinaryOp::Pow => arg(a).lo > 0.0,
+                BinaryOp::Atan2 => arg(a).lo > 0.0 || arg(a).hi < 0.0 || arg(b).lo > 0.0,
+                _ => true,
+            },
+            _ => true,
+        }
 }
 
 enum Operand {

@@ -1,43 +1,34 @@
-//! The CPU backend: casts one ray per pixel, in parallel over rows (rayon),
-//! following the rules of [`crate::render`].
+//! The CPU backend: casts one ray per pixel, in parallel over bands of
+//! rows (rayon), tile by tile, following the rules of [`crate::render`].
 //!
 //! In: a [`Prepared`] scene and a factory of per-worker evaluators (one per
 //! surface, in the surfaces' order). Out: the [`Picture`] and the counts.
-//! Each row is written straight into the picture, so a render holds the
-//! picture's [`Picture::BYTES_PER_PIXEL`] bytes a pixel and nothing more
-//! that grows with the image.
+//! Each band of [`TILE`] rows is written straight into the picture, so a
+//! render holds the picture's [`Picture::BYTES_PER_PIXEL`] bytes a pixel
+//! and, per worker, one tile's rays and hits.
 //!
-//! A ray walks each surface's 16-tree as the module [`crate::render`]
-//! says, with a fixed array of one cursor per level (at most the tree's
-//! [`tree16::MAX_DEPTH`]), so its cost grows with the cells it crosses, not
-//! with the tree. Two shortcuts leave the walk unchanged: the slab planes
-//! of a cell's children are its own lower, middle and upper planes, made
-//! once per entered cell; and children in a half that the cell's range
-//! does not meet along some axis, which the slab test would reject, are
-//! dropped from the cursor's pending mask before any test.
-//!
-//! Cells are bounded by boxes, not by the thesis's bounding hyperspheres:
-//! measured (docs/performance.md), spheres were slower on every example,
-//! needed more evaluations, and changed the image, since overlapping
-//! sphere ranges are not met front to back.
+//! A band is cut into tiles of [`TILE`] x [`TILE`] pixels, the one unit of
+//! work ([`Worker::tile`]; a cancellation check belongs where it starts).
+//! A tile's rays are traced surface by surface: a surface with a tree of
+//! depth 0 by plain sampling of each ray's span, any other by the
+//! screen-space tiles ([`super::tiles`], which take the place of the walk
+//! down the world-space 16-tree: docs/method.md says why, measured).
+//! Either way every hit is the one plain sampling finds, and the hits are
+//! shaded with F's full gradient.
 
-use std::ops::ControlFlow;
-
-use glam::{BVec4, DVec4};
+use glam::DVec4;
 use rayon::prelude::*;
 
-use super::camera::Ray;
+use super::camera::{Ray, Region};
 use super::prepared::{Prepared, PreparedSurface};
-use super::roots::{certified_root, refine, sign_change, RayField};
-use super::rules::{
-    distance_to_boundary, highlight, shade, slab_range, FieldEvaluator, Picture, RenderStats,
-    Slabs, INTERVAL_GUARD,
-};
-use crate::ir::{Color, Roots};
-use crate::tree16::{self, kept_before, Cell};
+use super::roots::{RayField, Sampler};
+use super::rules::{distance_to_boundary, highlight, shade, FieldEvaluator, Picture, RenderStats};
+use super::tiles::{span, RootTile, TilePass, TILE};
+use crate::ir::Color;
 
-/// Renders the picture. `progress` is called once per finished row; a
-/// row that starts once `stopped` holds is left as the background.
+/// Renders the picture. `progress` is called once per finished row (a
+/// band's rows when the band is done); a band that starts once `stopped`
+/// holds is left as the background.
 pub fn render<E, M>(
     prepared: &Prepared,
     make_evaluators: M,
@@ -54,60 +45,75 @@ where
     let (width, height) = (region.width, region.height);
     let mut picture = Picture::new(width, height, prepared.look.background);
     let row_length = (width as usize).max(1);
+    let band_length = row_length * TILE as usize;
     let stats = picture
         .color
-        .par_chunks_mut(row_length)
-        .zip(picture.depth.par_chunks_mut(row_length))
+        .par_chunks_mut(band_length)
+        .zip(picture.depth.par_chunks_mut(band_length))
         .enumerate()
         .map_init(
             || Worker {
                 prepared,
                 evaluators: make_evaluators(),
                 counts: RenderStats::default(),
+                tiles: TilePass::new(prepared),
+                rays: Vec::new(),
+                local: Vec::new(),
+                limits: Vec::new(),
+                roots: Vec::new(),
+                best: Vec::new(),
             },
-            |worker, (j, (colors, depths))| {
+            |worker, (band, (colors, depths))| {
                 if stopped() {
                     return RenderStats::default();
                 }
-                let before = worker.counts.clone();
+                let rows = (colors.len() / row_length) as u32;
                 let mut hits = 0;
-                for (i, (color, depth)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
-                    let (c, t) = worker.pixel(region.x + i as u32, region.y + j as u32);
-                    hits += u64::from(t.is_finite());
-                    *color = c.as_vec3();
-                    *depth = t as f32;
+                for x in (0..width).step_by(TILE as usize) {
+                    let tile = Region {
+                        x: region.x + x,
+                        y: region.y + band as u32 * TILE,
+                        width: TILE.min(width - x),
+                        height: rows,
+                    };
+                    hits += worker.tile(tile, x as usize, row_length, colors, depths);
                 }
-                progress();
+                for _ in 0..rows {
+                    progress();
+                }
                 RenderStats {
-                    rays: u64::from(width),
-                    evaluations: worker.counts.evaluations - before.evaluations,
-                    enclosures: worker.counts.enclosures - before.enclosures,
+                    rays: u64::from(width) * u64::from(rows),
                     hits,
+                    ..std::mem::take(&mut worker.counts)
                 }
             },
         )
-        .reduce(RenderStats::default, |a, b| RenderStats {
-            rays: a.rays + b.rays,
-            evaluations: a.evaluations + b.evaluations,
-            enclosures: a.enclosures + b.enclosures,
-            hits: a.hits + b.hits,
-        });
+        .reduce(RenderStats::default, RenderStats::sum);
     (picture, stats)
 }
 
 /// A hit: the surface, the ray parameter and the point in its own coordinates.
+#[derive(Copy, Clone)]
 struct Hit {
     surface: usize,
     t: f64,
     local: DVec4,
 }
 
-/// One rayon worker's state: its evaluators and counts.
+/// One rayon worker's state: its evaluators, counts and tile buffers.
 struct Worker<'a, E> {
     prepared: &'a Prepared,
     evaluators: Vec<E>,
-    /// The evaluations and enclosures so far.
+    /// The evaluations, enclosures and tiles of the band in hand.
     counts: RenderStats,
+    tiles: TilePass<'a>,
+    /// The tile's rays, row by row; in the surface's coordinates; the
+    /// nearest hit so far along each; this surface's roots.
+    rays: Vec<Ray>,
+    local: Vec<Ray>,
+    limits: Vec<f64>,
+    roots: Vec<Option<f64>>,
+    best: Vec<Option<Hit>>,
 }
 
 /// One surface's F along one ray, counting what it evaluates.
@@ -133,12 +139,111 @@ impl<E: FieldEvaluator> RayField for Probe<'_, E> {
 }
 
 impl<E: FieldEvaluator> Worker<'_, E> {
-    fn pixel(&mut self, i: u32, j: u32) -> (Color, f64) {
+    /// Traces and shades the pixels of `tile`, which starts `x` pixels into
+    /// its band's rows of `row_length`; returns its hits.
+    fn tile(
+        &mut self,
+        tile: Region,
+        x: usize,
+        row_length: usize,
+        colors: &mut [glam::Vec3],
+        depths: &mut [f32],
+    ) -> u64 {
         let prepared = self.prepared;
-        let ray = prepared.view.ray(i, j);
-        let Some(hit) = self.trace(&ray) else {
-            return (prepared.look.background, f64::INFINITY);
+        self.rays.clear();
+        for j in tile.y..tile.y + tile.height {
+            for i in tile.x..tile.x + tile.width {
+                self.rays.push(prepared.view.ray(i, j));
+            }
+        }
+        self.trace(tile.width as usize, (tile.x, tile.y));
+        let mut hits = 0;
+        for n in 0..self.rays.len() {
+            let (ray, hit) = (self.rays[n], self.best[n]);
+            let (color, t) = match hit {
+                Some(hit) => (self.shade(&ray, &hit), hit.t),
+                None => (prepared.look.background, f64::INFINITY),
+            };
+            hits += u64::from(t.is_finite());
+            let at = (n / tile.width as usize) * row_length + x + n % tile.width as usize;
+            colors[at] = color.as_vec3();
+            depths[at] = t as f32;
+        }
+        hits
+    }
+
+    /// The nearest root over all surfaces along each of the tile's rays
+    /// (`width` a row, from pixel `origin`), into `best`.
+    fn trace(&mut self, width: usize, origin: (u32, u32)) {
+        self.best.clear();
+        self.best.resize(self.rays.len(), None);
+        let prepared = self.prepared;
+        for (index, surface) in prepared.surfaces.iter().enumerate() {
+            let rotate = &prepared.look.rotations[index];
+            self.local.clear();
+            self.local
+                .extend(self.rays.iter().map(|ray| ray.to_local(rotate)));
+            self.limits.clear();
+            (self.limits).extend(
+                self.best
+                    .iter()
+                    .map(|hit| hit.map_or(f64::INFINITY, |h| h.t)),
+            );
+            self.roots.clear();
+            if surface.tree.depth == 0 {
+                for n in 0..self.local.len() {
+                    let root = self.first_root(index, surface, n);
+                    self.roots.push(root);
+                }
+            } else {
+                let evaluator = &self.evaluators[index];
+                let tile = RootTile {
+                    rays: &self.local,
+                    width,
+                    origin,
+                };
+                self.tiles.first_roots(
+                    surface,
+                    (evaluator.tape(), evaluator.params()),
+                    tile,
+                    &self.limits,
+                    &mut self.roots,
+                    &mut self.counts,
+                );
+            }
+            for ((best, root), ray) in self.best.iter_mut().zip(&self.roots).zip(&self.local) {
+                if let Some(t) = *root {
+                    *best = Some(Hit {
+                        surface: index,
+                        t,
+                        local: ray.at(t),
+                    });
+                }
+            }
+        }
+    }
+
+    /// By plain sampling, the first root of F along the tile's ray `n`
+    /// (surface coordinates) before its limit.
+    fn first_root(&mut self, index: usize, surface: &PreparedSurface, n: usize) -> Option<f64> {
+        let (ray, limit) = (&self.local[n], self.limits[n]);
+        let (enter, exit) = span(surface, ray)?;
+        if enter >= limit {
+            return None;
+        }
+        let mut f = Probe {
+            evaluator: &mut self.evaluators[index],
+            ray,
+            counts: &mut self.counts,
         };
+        Sampler::new(self.prepared, enter, exit)
+            .leaf(&mut f, enter, exit, limit)
+            .break_value()?
+    }
+
+    /// The colour of a hit along `ray`.
+    fn shade(&mut self, ray: &Ray, hit: &Hit) -> Color {
+        let prepared = self.prepared;
         let surface = &prepared.surfaces[hit.surface];
         let local_normal = self.evaluators[hit.surface].gradient(hit.local);
         let rotate = prepared.look.rotations[hit.surface];
@@ -160,314 +265,12 @@ impl<E: FieldEvaluator> Worker<'_, E> {
             ray.dir,
         );
         let band = super::BOUNDARY_PIXELS * prepared.view.pixel_footprint(hit.t);
-        let color = highlight(
+        highlight(
             &prepared.settings,
             shaded,
             n.dot(ray.dir),
             distance_to_boundary(&surface.domain, hit.local),
             band,
-        );
-        (color, hit.t)
-    }
-
-    /// The nearest root over all surfaces.
-    fn trace(&mut self, ray: &Ray) -> Option<Hit> {
-        let mut best: Option<Hit> = None;
-        for index in 0..self.prepared.surfaces.len() {
-            let surface = &self.prepared.surfaces[index];
-            let local = ray.to_local(&self.prepared.look.rotations[index]);
-            let limit = best.as_ref().map_or(f64::INFINITY, |hit| hit.t);
-            if let Some(t) = self.first_root(index, surface, &local, limit) {
-                best = Some(Hit {
-                    surface: index,
-                    t,
-                    local: local.at(t),
-                });
-            }
-        }
-        best
-    }
-
-    /// The first root of F along `ray` (surface coordinates) before `limit`.
-    fn first_root(
-        &mut self,
-        index: usize,
-        surface: &PreparedSurface,
-        ray: &Ray,
-        limit: f64,
-    ) -> Option<f64> {
-        // The root cell is the domain: its planes also give the span.
-        let slabs = Slabs::new(ray.origin, ray.dir);
-        let (t_lo, t_hi) = (
-            slabs.planes(surface.domain.lo),
-            slabs.planes(surface.domain.hi),
-        );
-        let (enter, exit) = slab_range(t_lo, t_hi)?;
-        if enter >= limit {
-            return None;
-        }
-        let mut sampler = Sampler::new(self.prepared, enter, exit);
-        let mut f = Probe {
-            evaluator: &mut self.evaluators[index],
-            ray,
-            counts: &mut self.counts,
-        };
-        let tree = &surface.tree;
-        let depth = tree.depth as usize;
-        if depth == 0 {
-            return sampler.leaf(&mut f, enter, exit, limit).break_value()?;
-        }
-        // Child c of a cell is tried as the i-th, c = i ^ dir_mask: along
-        // every axis where two crossed children differ, the ray meets the
-        // half with bit (c ^ dir_mask) = 0 first, so the crossed children
-        // come front to back without sorting.
-        let dir_mask = (0..4)
-            .filter(|&axis| ray.dir[axis] < 0.0)
-            .fold(0, |mask, axis| mask | 1 << axis);
-        let mut cursors = [Cursor::default(); tree16::MAX_DEPTH as usize];
-        cursors[0] = Cursor::new(
-            &tree.cells[0],
-            dir_mask,
-            &slabs,
-            (t_lo, t_hi),
-            (enter, exit),
-        );
-        let mut level = 0;
-        loop {
-            let cursor = &mut cursors[level];
-            if cursor.pending == 0 {
-                if level == 0 {
-                    return None;
-                }
-                level -= 1;
-                continue;
-            }
-            let c = cursor.pending.trailing_zeros() as usize ^ dir_mask;
-            cursor.pending &= cursor.pending - 1;
-            // The slab test of child c's box, from the planes it shares with
-            // its parent and siblings.
-            let upper = BVec4::new(c & 1 != 0, c & 2 != 0, c & 4 != 0, c & 8 != 0);
-            let t_lo = DVec4::select(upper, cursor.t_mid, cursor.t_lo);
-            let t_hi = DVec4::select(upper, cursor.t_hi, cursor.t_mid);
-            let Some((t0, t1)) = slab_range(t_lo, t_hi) else {
-                continue;
-            };
-            // Cells are entered front to back: nothing later can come first.
-            if t0 >= limit {
-                return None;
-            }
-            if level + 1 == depth {
-                if let ControlFlow::Break(root) = sampler.leaf(&mut f, t0, t1, limit) {
-                    return root;
-                }
-            } else {
-                let child =
-                    &tree.cells[(cursor.first_child + kept_before(cursor.mask, c)) as usize];
-                level += 1;
-                cursors[level] = Cursor::new(child, dir_mask, &slabs, (t_lo, t_hi), (t0, t1));
-            }
-        }
-    }
-}
-
-/// One level of a ray's walk down a 16-tree: a cell, its kept children not
-/// yet tried, and the ray parameter at its lower, middle and upper planes
-/// along each axis (a child's box is bounded by two of the three).
-#[derive(Copy, Clone, Default)]
-struct Cursor {
-    first_child: u32,
-    mask: u16,
-    /// Bit i set: kept child i ^ dir_mask is still to be tried.
-    pending: u16,
-    t_lo: DVec4,
-    t_mid: DVec4,
-    t_hi: DVec4,
-}
-
-impl Cursor {
-    /// Enters `cell`, whose planes the ray meets at `t_lo` and `t_hi` and
-    /// whose box it is in for `range`.
-    #[inline(always)]
-    fn new(
-        cell: &Cell,
-        dir_mask: usize,
-        slabs: &Slabs,
-        (t_lo, t_hi): (DVec4, DVec4),
-        range: (f64, f64),
-    ) -> Cursor {
-        let t_mid = slabs.planes(cell.centre());
-        let candidates = halves_met(t_lo, t_mid, range) | halves_met(t_hi, t_mid, range) << 4;
-        Cursor {
-            first_child: cell.first_child,
-            mask: cell.child_mask,
-            pending: crossing_order(cell.child_mask & CHILDREN_IN[candidates as usize], dir_mask),
-            t_lo,
-            t_mid,
-            t_hi,
-        }
-    }
-}
-
-/// Bit a set unless the slab between the planes met at `a[axis]` and
-/// `b[axis]` lies wholly before or after `range`. A child outside such a
-/// slab gets no range from `slab_range` (its range is within its
-/// parent's and within that slab), so it need not be tried.
-fn halves_met(a: DVec4, b: DVec4, (t0, t1): (f64, f64)) -> u32 {
-    let outside = a.max(b).cmplt(DVec4::splat(t0)) | a.min(b).cmpgt(DVec4::splat(t1));
-    !outside.bitmask() & 0xf
-}
-
-/// For bits 0..4 (lower half met along axis a) and 4..8 (upper half met
-/// along axis a - 4), the children in every met half.
-const CHILDREN_IN: [u16; 256] = {
-    let mut table = [0u16; 256];
-    let mut halves = 0;
-    while halves < 256 {
-        let mut children = 0u16;
-        let mut c = 0;
-        while c < 16 {
-            let mut met = true;
-            let mut axis = 0;
-            while axis < 4 {
-                let half = if c & (1 << axis) != 0 { axis + 4 } else { axis };
-                met &= halves & (1 << half) != 0;
-                axis += 1;
-            }
-            if met {
-                children |= 1 << c;
-            }
-            c += 1;
-        }
-        table[halves] = children;
-        halves += 1;
-    }
-    table
-};
-
-/// `mask` with bit c moved to bit c ^ dir_mask: flipping bit a of every
-/// index swaps the blocks of 2^a bits that differ only in bit a.
-fn crossing_order(mask: u16, dir_mask: usize) -> u16 {
-    const LOWER: [u16; 4] = [0x5555, 0x3333, 0x0f0f, 0x00ff];
-    (0..4)
-        .filter(|&axis| dir_mask & 1 << axis != 0)
-        .fold(mask, |m, axis| {
-            let shift = 1 << axis;
-            ((m & LOWER[axis]) << shift) | ((m >> shift) & LOWER[axis])
-        })
-}
-
-/// The sample intervals of one ray's span (see [`crate::render`]) and how
-/// far they have been evaluated.
-struct Sampler<'a> {
-    prepared: &'a Prepared,
-    enter: f64,
-    step: f64,
-    samples: usize,
-    /// The first interval not yet evaluated.
-    next: usize,
-    /// The last sample evaluated, by index, and F there.
-    last: Option<(usize, f64)>,
-}
-
-impl<'a> Sampler<'a> {
-    fn new(prepared: &'a Prepared, enter: f64, exit: f64) -> Sampler<'a> {
-        let samples = prepared.settings.samples as usize;
-        Sampler {
-            prepared,
-            enter,
-            step: (exit - enter) / samples as f64,
-            samples,
-            next: 0,
-            last: None,
-        }
-    }
-
-    fn sample_t(&self, k: usize) -> f64 {
-        self.enter + k as f64 * self.step
-    }
-
-    /// Searches, in order, the intervals not yet searched that overlap a
-    /// leaf's t-range [t0, t1], by the settings' root rule. Breaks with the
-    /// first root, or with `None` once the intervals reach `limit`.
-    fn leaf(
-        &mut self,
-        f: &mut impl RayField,
-        t0: f64,
-        t1: f64,
-        limit: f64,
-    ) -> ControlFlow<Option<f64>> {
-        // The intervals that overlap [t0, t1] widened by INTERVAL_GUARD:
-        // searching extra intervals in order never changes which root
-        // comes first.
-        let index = |t: f64| (t - self.enter) / self.step;
-        let first = (index(t0) - INTERVAL_GUARD).floor().max(0.0) as usize;
-        let end =
-            ((index(t1) + INTERVAL_GUARD).floor() + 1.0).clamp(0.0, self.samples as f64) as usize;
-        let settings = &self.prepared.settings;
-        for k in first.max(self.next)..end {
-            let t_a = self.sample_t(k);
-            if t_a >= limit {
-                return ControlFlow::Break(None);
-            }
-            let t_b = self.sample_t(k + 1);
-            let tolerance = || self.prepared.view.root_tolerance(t_a);
-            let root = match settings.roots {
-                Roots::Sampled => {
-                    let (a, b) = self.ends(f, k);
-                    sign_change(a.1, b.1)
-                        .then(|| refine(|t| f.value(t), a, b, settings.bisection, tolerance()))
-                }
-                Roots::Certified if f.may_vanish(t_a, t_b) => {
-                    let (a, b) = self.ends(f, k);
-                    certified_root(f, a, b, settings.bisection, tolerance(), limit)
-                }
-                Roots::Certified => None,
-            };
-            if let Some(root) = root {
-                return ControlFlow::Break((root < limit).then_some(root));
-            }
-            self.next = k + 1;
-        }
-        ControlFlow::Continue(())
-    }
-
-    /// Interval k's ends and F there, sharing F at its start with the
-    /// interval before when that was evaluated.
-    fn ends(&mut self, f: &mut impl RayField, k: usize) -> ((f64, f64), (f64, f64)) {
-        let (t_a, t_b) = (self.sample_t(k), self.sample_t(k + 1));
-        let f_a = match self.last {
-            Some((at, value)) if at == k => value,
-            _ => f.value(t_a),
-        };
-        let f_b = f.value(t_b);
-        self.last = Some((k + 1, f_b));
-        ((t_a, f_a), (t_b, f_b))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn children_in_keeps_the_children_in_met_halves() {
-        assert_eq!(CHILDREN_IN[0xff], 0xffff);
-        assert_eq!(CHILDREN_IN[0x0f], 0x0001);
-        assert_eq!(CHILDREN_IN[0xf0], 0x8000);
-        // Along x only the upper half, the others both: the odd children.
-        assert_eq!(CHILDREN_IN[0xfe], 0xaaaa);
-        assert_eq!(CHILDREN_IN[0xee], 0);
-    }
-
-    #[test]
-    fn crossing_order_moves_bit_c_to_c_xor_dir_mask() {
-        for dir_mask in 0..16 {
-            for mask in [0x0001u16, 0x8421, 0xbeef, 0x1234, 0xffff, 0x0360] {
-                let moved = crossing_order(mask, dir_mask);
-                for c in 0..16 {
-                    assert_eq!(moved >> (c ^ dir_mask) & 1, mask >> c & 1);
-                }
-            }
-        }
+        )
     }
 }

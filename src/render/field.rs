@@ -58,6 +58,14 @@ pub struct PointEvaluator<'a> {
 }
 
 impl FieldEvaluator for PointEvaluator<'_> {
+    fn tape(&self) -> &Tape {
+        self.value.tape()
+    }
+
+    fn params(&self) -> &[f64] {
+        self.params
+    }
+
     fn value(&mut self, p: DVec4) -> f64 {
         self.value.eval(p.to_array(), self.params)[0]
     }

@@ -33,6 +33,7 @@ pub mod prepared;
 pub mod renderer;
 pub mod roots;
 pub mod rules;
+pub mod tiles;
 pub mod volume;
 
 pub use builds::BuildProgress;
@@ -45,6 +46,6 @@ pub use renderer::Renderer;
 pub use roots::{refine, sign_change};
 pub use rules::{
     distance_to_boundary, highlight, shade, slab_range, FieldEvaluator, Picture, RenderStats,
-    Slabs, BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE, ROOT_TOLERANCE_RELATIVE,
+    Slabs, TileStats, BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE, ROOT_TOLERANCE_RELATIVE,
     SILHOUETTE_COS,
 };

@@ -25,6 +25,7 @@ use super::field::CompiledField;
 use super::overrides::{Overrides, TreeScope};
 use super::prepared::{Prepared, PreparedSurface};
 use super::rules::{Picture, RenderStats};
+use super::tiles;
 
 /// The slices' thickness, relative to the distances involved: f32 rays on
 /// the GPU stray from their hyperplane by about 2^-23 of those.
@@ -279,6 +280,15 @@ impl Renderer {
 
     pub fn surfaces(&self) -> &[PreparedSurface] {
         &self.prepared.surfaces
+    }
+
+    /// The live screen-space tiles of each surface for the next render
+    /// ([`tiles::live_tiles`]: with `search`, as the CPU renders them).
+    pub fn live_tiles(&self, search: bool) -> Vec<tiles::LiveTile> {
+        let fields: Vec<_> = (self.fields.compiled.iter())
+            .map(|field| (field.value_tape(), self.params.as_slice()))
+            .collect();
+        tiles::live_tiles(&self.prepared, &fields, search)
     }
 
     /// Renders on the CPU; `progress` is called once per finished row.

@@ -39,6 +39,12 @@
 //!   span. So every tree depth finds the same first sign change as plain
 //!   sampling, and the same root: which is why the engine may draw with
 //!   plain trees while the full ones are built.
+//! - The CPU backend draws a surface whose tree is deeper than 0 with
+//!   screen-space tiles instead of the walk ([`super::tiles`],
+//!   docs/method.md): the same rule with a live leaf tile's t-range in
+//!   place of a leaf's. An interval that no live leaf tile chooses lies in
+//!   the box of a tile whose enclosure excludes 0, so the tiles too find
+//!   plain sampling's first sign change, and its root.
 //! - Sampled roots (`roots = sampled`): F is evaluated at both ends of
 //!   each chosen interval, and a sign change between t_a and t_b brackets
 //!   a root.
@@ -75,6 +81,7 @@
 
 use glam::{DVec3, DVec4, Vec3};
 
+use crate::eval::Tape;
 use crate::ir::{Color, Domain, Light, Material, RenderSettings};
 
 use crate::codegen::wgsl;
@@ -118,6 +125,10 @@ pub const ROOT_TOLERANCE_RELATIVE: f64 = 1.0 / 65536.0;
 /// Evaluates one surface's F and its gradient in the surface's own
 /// coordinates. Each rayon worker owns one per surface (its scratch).
 pub trait FieldEvaluator {
+    /// The tape of F alone and the param values it reads: what the
+    /// screen-space tiles prune and evaluate (`src/render/tiles.rs`).
+    fn tape(&self) -> &Tape;
+    fn params(&self) -> &[f64];
     fn value(&mut self, p: DVec4) -> f64;
     fn gradient(&mut self, p: DVec4) -> DVec4;
     /// Whether F's interval enclosure over the box [lo, hi] may contain 0:
@@ -175,6 +186,66 @@ pub struct RenderStats {
     /// Interval evaluations of any F along rays (certified roots).
     pub enclosures: u64,
     pub hits: u64,
+    /// The CPU's screen-space tiles (`-v`).
+    pub tiles: TileStats,
+}
+
+impl RenderStats {
+    /// The counts of two parts of a render together.
+    pub fn sum(self, other: RenderStats) -> RenderStats {
+        RenderStats {
+            rays: self.rays + other.rays,
+            evaluations: self.evaluations + other.evaluations,
+            enclosures: self.enclosures + other.enclosures,
+            hits: self.hits + other.hits,
+            tiles: self.tiles.sum(other.tiles),
+        }
+    }
+}
+
+/// What the screen-space tiles did (src/render/tiles.rs), for `-v`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TileStats {
+    /// Tiles whose enclosure was computed, by level, the root tiles' first.
+    pub tested: Vec<u64>,
+    /// Of those, the tiles whose enclosure may hold 0, by level.
+    pub live: Vec<u64>,
+    /// The instructions of the live leaves' tapes, in all.
+    pub leaf_instructions: u64,
+    /// The shortest and the longest tape of a live leaf (0 when none).
+    pub leaf_shortest: u64,
+    pub leaf_longest: u64,
+    /// The longest full tape the tiles started from.
+    pub full_instructions: u64,
+}
+
+impl TileStats {
+    /// The statistics of two parts of a render together.
+    pub fn sum(self, other: TileStats) -> TileStats {
+        let add = |a: Vec<u64>, b: Vec<u64>| {
+            let (mut long, short) = if a.len() >= b.len() { (a, b) } else { (b, a) };
+            long.iter_mut().zip(short).for_each(|(x, y)| *x += y);
+            long
+        };
+        let shortest = match (self.leaf_shortest, other.leaf_shortest) {
+            (0, b) => b,
+            (a, 0) => a,
+            (a, b) => a.min(b),
+        };
+        TileStats {
+            tested: add(self.tested, other.tested),
+            live: add(self.live, other.live),
+            leaf_instructions: self.leaf_instructions + other.leaf_instructions,
+            leaf_shortest: shortest,
+            leaf_longest: self.leaf_longest.max(other.leaf_longest),
+            full_instructions: self.full_instructions.max(other.full_instructions),
+        }
+    }
+
+    /// The live leaves: the last level's live tiles.
+    pub fn live_leaves(&self) -> u64 {
+        self.live.last().copied().unwrap_or(0)
+    }
 }
 
 /// A ray's slab-test constants, shared by every box along it: the

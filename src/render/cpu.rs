@@ -21,8 +21,9 @@ use rayon::prelude::*;
 
 use super::camera::{Ray, Region};
 use super::prepared::{Prepared, PreparedSurface};
-use super::roots::{RayField, Sampler};
+use super::roots::RayField;
 use super::rules::{distance_to_boundary, highlight, shade, FieldEvaluator, Picture, RenderStats};
+use super::sampler::Sampler;
 use super::tiles::{span, RootTile, TilePass, TILE};
 use crate::ir::Color;
 

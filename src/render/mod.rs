@@ -33,6 +33,7 @@ pub mod prepared;
 pub mod renderer;
 pub mod roots;
 pub mod rules;
+mod sampler;
 pub mod tiles;
 pub mod volume;
 

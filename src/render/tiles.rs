@@ -46,8 +46,9 @@ use glam::DVec4;
 
 use super::camera::Ray;
 use super::prepared::{Prepared, PreparedSurface};
-use super::roots::{RayField, Sampler};
+use super::roots::RayField;
 use super::rules::{slab_range, RenderStats, Slabs, INTERVAL_GUARD};
+use super::sampler::Sampler;
 use crate::eval::{Lanes, PruneScratch, Scratch, Tape, LANES};
 use crate::interval::Interval;
 use crate::ir::Roots;
@@ -111,7 +112,7 @@ struct Pixel<'a> {
 }
 
 /// One worker's buffers for the tile pass.
-pub struct TilePass<'a> {
+pub(super) struct TilePass<'a> {
     prepared: &'a Prepared,
     /// The root tile's rays' searches, row by row, `width` a row.
     pixels: Vec<Pixel<'a>>,
@@ -153,7 +154,7 @@ pub struct LiveTile {
 
 /// A root tile's rays in a surface's coordinates, row by row, `width` a
 /// row, and its first pixel in the image.
-pub struct RootTile<'r> {
+pub(super) struct RootTile<'r> {
     pub rays: &'r [Ray],
     pub width: usize,
     pub origin: (u32, u32),
@@ -200,7 +201,7 @@ pub fn live_tiles(prepared: &Prepared, fields: &[(&Tape, &[f64])], search: bool)
 }
 
 impl<'a> TilePass<'a> {
-    pub fn new(prepared: &'a Prepared) -> TilePass<'a> {
+    pub(super) fn new(prepared: &'a Prepared) -> TilePass<'a> {
         TilePass {
             prepared,
             pixels: Vec::new(),
@@ -224,7 +225,7 @@ impl<'a> TilePass<'a> {
     /// Pushes onto `roots` the first root of `surface`'s F (`tape` with
     /// `params`) along each of a root tile's `rays` (`width` a row) before
     /// its limit, as plain sampling finds it.
-    pub fn first_roots(
+    pub(super) fn first_roots(
         &mut self,
         surface: &PreparedSurface,
         (tape, params): (&Tape, &[f64]),

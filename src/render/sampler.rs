@@ -1,0 +1,143 @@
+//! One ray's sample intervals (the rules of [`crate::render`]): a
+//! [`Sampler`] cuts a span into the settings' `samples` equal intervals
+//! and searches, in order and each once, those that a screen-space leaf
+//! tile chooses (or the whole span, for plain sampling), by the settings'
+//! root rule ([`super::roots`]).
+//!
+//! In: the span's ends, F along the ray ([`RayField`]), the t-ranges to
+//! search and the nearest hit so far. Out: the first root. What holds:
+//! which intervals a t-range chooses depends only on the span and the
+//! t-range, so searching extra ones in order never changes which root
+//! comes first; F at an interval's start is shared with the interval
+//! before when that was evaluated.
+
+use std::ops::{ControlFlow, Range};
+
+use super::prepared::Prepared;
+use super::roots::{certified_root, refine, sign_change, RayField};
+use super::rules::INTERVAL_GUARD;
+use crate::ir::Roots;
+
+/// The sample intervals of one ray's span (see [`crate::render`]) and how
+/// far they have been evaluated.
+pub struct Sampler<'a> {
+    prepared: &'a Prepared,
+    enter: f64,
+    step: f64,
+    samples: usize,
+    /// The first interval not yet evaluated.
+    next: usize,
+    /// The last sample evaluated, by index, and F there.
+    last: Option<(usize, f64)>,
+}
+
+impl<'a> Sampler<'a> {
+    pub fn new(prepared: &'a Prepared, enter: f64, exit: f64) -> Sampler<'a> {
+        let samples = prepared.settings.samples as usize;
+        Sampler {
+            prepared,
+            enter,
+            step: (exit - enter) / samples as f64,
+            samples,
+            next: 0,
+            last: None,
+        }
+    }
+
+    /// The ray parameter of sample k.
+    pub fn sample_t(&self, k: usize) -> f64 {
+        self.enter + k as f64 * self.step
+    }
+
+    /// The length of one sample interval.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+
+    /// The last sample's ray parameter: no evaluation is further along.
+    pub fn last_t(&self) -> f64 {
+        self.sample_t(self.samples)
+    }
+
+    /// The intervals not yet searched that [`Sampler::leaf`] over [t0, t1]
+    /// would search, before any limit: those that overlap [t0, t1] widened
+    /// by [`INTERVAL_GUARD`] (searching extra intervals in order never
+    /// changes which root comes first).
+    fn intervals(&self, t0: f64, t1: f64) -> Range<usize> {
+        let index = |t: f64| (t - self.enter) / self.step;
+        let first = (index(t0) - INTERVAL_GUARD).floor().max(0.0) as usize;
+        let end =
+            ((index(t1) + INTERVAL_GUARD).floor() + 1.0).clamp(0.0, self.samples as f64) as usize;
+        first.max(self.next)..end
+    }
+
+    /// The samples whose F a sampled search of [`Sampler::leaf`] over
+    /// [t0, t1] reads at its intervals' ends, but the one it already has,
+    /// up to the first interval starting at or beyond `limit`.
+    pub fn ends_to_read(&self, t0: f64, t1: f64, limit: f64) -> Range<usize> {
+        let intervals = self.intervals(t0, t1);
+        let end = intervals
+            .clone()
+            .find(|&k| self.sample_t(k) >= limit)
+            .unwrap_or(intervals.end);
+        if intervals.start >= end {
+            return 0..0;
+        }
+        let first = match self.last {
+            Some((at, _)) if at == intervals.start => at + 1,
+            _ => intervals.start,
+        };
+        first..end + 1
+    }
+
+    /// Searches, in order, the intervals not yet searched that overlap a
+    /// leaf's t-range [t0, t1], by the settings' root rule. Breaks with the
+    /// first root, or with `None` once the intervals reach `limit`.
+    pub fn leaf(
+        &mut self,
+        f: &mut impl RayField,
+        t0: f64,
+        t1: f64,
+        limit: f64,
+    ) -> ControlFlow<Option<f64>> {
+        let settings = &self.prepared.settings;
+        for k in self.intervals(t0, t1) {
+            let t_a = self.sample_t(k);
+            if t_a >= limit {
+                return ControlFlow::Break(None);
+            }
+            let t_b = self.sample_t(k + 1);
+            let tolerance = || self.prepared.view.root_tolerance(t_a);
+            let root = match settings.roots {
+                Roots::Sampled => {
+                    let (a, b) = self.ends(f, k);
+                    sign_change(a.1, b.1)
+                        .then(|| refine(|t| f.value(t), a, b, settings.bisection, tolerance()))
+                }
+                Roots::Certified if f.may_vanish(t_a, t_b) => {
+                    let (a, b) = self.ends(f, k);
+                    certified_root(f, a, b, settings.bisection, tolerance(), limit)
+                }
+                Roots::Certified => None,
+            };
+            if let Some(root) = root {
+                return ControlFlow::Break((root < limit).then_some(root));
+            }
+            self.next = k + 1;
+        }
+        ControlFlow::Continue(())
+    }
+
+    /// Interval k's ends and F there, sharing F at its start with the
+    /// interval before when that was evaluated.
+    fn ends(&mut self, f: &mut impl RayField, k: usize) -> ((f64, f64), (f64, f64)) {
+        let (t_a, t_b) = (self.sample_t(k), self.sample_t(k + 1));
+        let f_a = match self.last {
+            Some((at, value)) if at == k => value,
+            _ => f.value(t_a),
+        };
+        let f_b = f.value(t_b);
+        self.last = Some((k + 1, f_b));
+        ((t_a, f_a), (t_b, f_b))
+    }
+}

@@ -323,6 +323,43 @@ fn check_pruned(
     Ok(true)
 }
 
+/// Checks [`Tape::prune_exact`] over `outer` against the full tape: at
+/// `point` (any point of `outer`, clean or not) the same bits, NaN for
+/// NaN, and over `inner` the same enclosures. Returns whether anything
+/// was pruned.
+fn check_pruned_exact(
+    tape: &Tape,
+    outer: [Interval; 4],
+    inner: [Interval; 4],
+    point: [f64; 4],
+    params: &[f64],
+) -> Result<bool, TestCaseError> {
+    let mut boxed = Scratch::<Interval>::default();
+    boxed.eval(tape, outer, params);
+    let mut pruned = Tape::default();
+    if !tape.prune_exact(boxed.slots(), &mut PruneScratch::default(), &mut pruned) {
+        return Ok(false);
+    }
+    prop_assert!(pruned.len() < tape.len());
+    let mut points = Scratch::<f64>::default();
+    let full_values = points.eval(tape, point, params).to_vec();
+    let pruned_values = points.eval(&pruned, point, params).to_vec();
+    for (k, (&full, &value)) in full_values.iter().zip(&pruned_values).enumerate() {
+        prop_assert!(
+            same(full, value),
+            "output {k}: {full:e} pruned to {value:e}"
+        );
+    }
+    let full_boxes = boxed.eval(tape, inner, params).to_vec();
+    let pruned_boxes = boxed.eval(&pruned, inner, params).to_vec();
+    for (k, (full, enclosure)) in full_boxes.iter().zip(&pruned_boxes).enumerate() {
+        let equal = (full.is_nai() && enclosure.is_nai())
+            || (same(full.lo, enclosure.lo) && same(full.hi, enclosure.hi));
+        prop_assert!(equal, "output {k}: {full:?} pruned to {enclosure:?}");
+    }
+    Ok(true)
+}
+
 /// A box inside `outer` that holds `point`: each side shrunk towards the
 /// point by the fractions `shrink` (0 keeps the side, 1 makes it the point).
 fn inner_box(outer: [Interval; 4], point: [f64; 4], shrink: [(f64, f64); 4]) -> [Interval; 4] {
@@ -436,7 +473,9 @@ proptest! {
         let (c, nodes) = build(&steps);
         let inner = inner_box(outer, point, shrink);
         for outputs in [&nodes[..], &nodes[nodes.len() - 1..]] {
-            check_pruned(&Tape::new(&c, outputs), outer, inner, point, &[param])?;
+            let tape = Tape::new(&c, outputs);
+            check_pruned(&tape, outer, inner, point, &[param])?;
+            check_pruned_exact(&tape, outer, inner, point, &[param])?;
         }
     }
 
@@ -449,7 +488,9 @@ proptest! {
         shrink in shrink(),
     ) {
         let tape = index.get(stdlib_tapes());
-        check_pruned(tape, outer, inner_box(outer, point, shrink), point, &[])?;
+        let inner = inner_box(outer, point, shrink);
+        check_pruned(tape, outer, inner, point, &[])?;
+        check_pruned_exact(tape, outer, inner, point, &[])?;
     }
 }
 
@@ -470,4 +511,33 @@ fn csg_tapes_prune_over_small_boxes() {
         }
     }
     assert!(pruned * 2 > total, "only {pruned} of {total} pruned");
+}
+
+/// The exact pruning decides the CSG combinations too, away from where
+/// their operands cross, but not a `min` whose operand may be NaN at a
+/// point of the box: `sqrt` of an interval that reaches below 0.
+#[test]
+fn exact_pruning_decides_sure_operands_only() {
+    let tapes = stdlib_tapes();
+    let mut pruned = 0;
+    for tape in &tapes[SHAPES.len()..] {
+        let outer = [Interval::new(1.5, 1.75); 4];
+        pruned += usize::from(check_pruned_exact(tape, outer, outer, [1.6; 4], &[]).unwrap());
+    }
+    assert!(pruned > 0, "no CSG tape pruned exactly");
+    let mut c = Context::new();
+    let x = c.var(Axis::X);
+    let root = c.unary(UnaryOp::Sqrt, x);
+    let low = c.constant(-1.0);
+    let f = c.binary(BinaryOp::Min, root, low);
+    let tape = Tape::new(&c, &[f]);
+    let outer = [Interval::new(-1.0, 1.0); 4];
+    let mut boxed = Scratch::<Interval>::default();
+    boxed.eval(&tape, outer, &[]);
+    let mut out = Tape::default();
+    let mut scratch = PruneScratch::default();
+    // The interval pruning takes `-1` (sqrt's interval is [0, 1]) ...
+    assert!(tape.prune(boxed.slots(), &mut scratch, &mut out));
+    // ... which is -1 at x = -0.5, where the full tape's min is NaN.
+    assert!(!tape.prune_exact(boxed.slots(), &mut scratch, &mut out));
 }

@@ -1,8 +1,9 @@
 //! Draws the CPU's live screen-space tiles (src/render/tiles.rs) over the
-//! picture they render, for docs/method.md's figure: each level's live
-//! tiles outlined in its colour (root tiles white, then yellow, then the
-//! leaves cyan), as the render meets them (a ray leaves the tiles at its
-//! root). A tile outlined is live over some t-range of its pixels.
+//! picture they render, for docs/method.md's figure: the live root tiles
+//! outlined in white, the live tiles of the next level in yellow, and the
+//! pixels of live leaves tinted cyan, as the render meets them (a ray
+//! leaves the tiles at its root). A tile drawn is live over some t-range
+//! of its pixels.
 //!
 //! `cargo run --release --example live_tiles -- SCENE OUT.png [WIDTH HEIGHT]`
 
@@ -12,15 +13,13 @@ use glam::Vec3;
 use imp4::check::check_file;
 use imp4::render::formats::ImageFormat;
 use imp4::render::output::write_atomic;
-use imp4::render::tiles::LiveTile;
+use imp4::render::tiles::{LiveTile, LEAF_LEVEL};
 use imp4::render::{Overrides, Picture, Renderer};
 
-/// The outline colour of each level, the root tiles' first (linear RGB).
-const COLOURS: [Vec3; 3] = [
-    Vec3::new(1.0, 1.0, 1.0),
-    Vec3::new(1.0, 0.8, 0.0),
-    Vec3::new(0.0, 0.8, 1.0),
-];
+/// The outline colour of the levels above the leaves, the root tiles'
+/// first, and the leaves' tint (linear RGB).
+const COLOURS: [Vec3; 2] = [Vec3::new(1.0, 1.0, 1.0), Vec3::new(1.0, 0.7, 0.0)];
+const LEAF_TINT: Vec3 = Vec3::new(0.0, 0.6, 1.0);
 
 /// Outlines `tile` in `picture` in its level's colour.
 fn outline(picture: &mut Picture, tile: &LiveTile) {
@@ -64,7 +63,19 @@ fn main() -> Result<(), String> {
         .map_err(|e| format!("no renderer: {e}"))?;
     let (mut picture, _) = renderer.render_cpu(&|| ());
     let mut tiles = renderer.live_tiles(true);
+    let mut leaf = vec![false; picture.color.len()];
+    for tile in tiles.iter().filter(|tile| tile.level == LEAF_LEVEL) {
+        for j in tile.y..tile.y + tile.height {
+            for i in tile.x..tile.x + tile.width {
+                leaf[picture.index(i, j)] = true;
+            }
+        }
+    }
+    for (colour, _) in picture.color.iter_mut().zip(&leaf).filter(|(_, &l)| l) {
+        *colour = colour.lerp(LEAF_TINT, 0.45);
+    }
     // The finer levels on top.
+    tiles.retain(|tile| tile.level < LEAF_LEVEL);
     tiles.sort_by_key(|tile| tile.level);
     for tile in &tiles {
         outline(&mut picture, tile);

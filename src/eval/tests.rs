@@ -263,6 +263,21 @@ fn clean_at(tape: &Tape, point: [f64; 4], params: &[f64]) -> bool {
         .all(|v| v.is_finite() && !(*v == 0.0 && v.is_sign_negative()))
 }
 
+/// `tape` pruned over `outer` (by [`Tape::prune_exact`] if `exact`, else
+/// [`Tape::prune`]), if anything was pruned; a pruned tape is shorter.
+fn pruned_over(tape: &Tape, outer: [Interval; 4], params: &[f64], exact: bool) -> Option<Tape> {
+    let mut boxed = Scratch::<Interval>::default();
+    boxed.eval(tape, outer, params);
+    let (slots, scratch) = (boxed.slots(), &mut PruneScratch::default());
+    let mut pruned = Tape::default();
+    let decided = match exact {
+        true => tape.prune_exact(slots, scratch, &mut pruned),
+        false => tape.prune(slots, scratch, &mut pruned),
+    };
+    assert!(!decided || pruned.len() < tape.len());
+    decided.then_some(pruned)
+}
+
 /// Checks a tape pruned over `outer` against the full tape, over the box
 /// `inner` inside `outer` and at `point` inside `inner`: the pruned tape is
 /// well formed and no longer; at a clean point ([`clean_at`]) it gives the
@@ -277,13 +292,9 @@ fn check_pruned(
     point: [f64; 4],
     params: &[f64],
 ) -> Result<bool, TestCaseError> {
-    let mut boxed = Scratch::<Interval>::default();
-    boxed.eval(tape, outer, params);
-    let mut pruned = Tape::default();
-    if !tape.prune(boxed.slots(), &mut PruneScratch::default(), &mut pruned) {
+    let Some(pruned) = pruned_over(tape, outer, params, false) else {
         return Ok(false);
-    }
-    prop_assert!(pruned.len() < tape.len());
+    };
     prop_assert_eq!(pruned.outputs().len(), tape.outputs().len());
     for (i, instruction) in pruned.instructions().iter().enumerate() {
         let reads = match *instruction {
@@ -298,6 +309,7 @@ fn check_pruned(
     let full_values = points.eval(tape, point, params).to_vec();
     let pruned_values = points.eval(&pruned, point, params).to_vec();
     let clean = clean_at(tape, point, params);
+    let mut boxed = Scratch::<Interval>::default();
     let full_boxes = boxed.eval(tape, inner, params).to_vec();
     let pruned_boxes = boxed.eval(&pruned, inner, params).to_vec();
     for k in 0..full_values.len() {
@@ -329,18 +341,13 @@ fn check_pruned(
 /// was pruned.
 fn check_pruned_exact(
     tape: &Tape,
-    outer: [Interval; 4],
-    inner: [Interval; 4],
-    point: [f64; 4],
-    params: &[f64],
+    (outer, inner): ([Interval; 4], [Interval; 4]),
+    (point, params): ([f64; 4], &[f64]),
 ) -> Result<bool, TestCaseError> {
-    let mut boxed = Scratch::<Interval>::default();
-    boxed.eval(tape, outer, params);
-    let mut pruned = Tape::default();
-    if !tape.prune_exact(boxed.slots(), &mut PruneScratch::default(), &mut pruned) {
+    let Some(pruned) = pruned_over(tape, outer, params, true) else {
         return Ok(false);
-    }
-    prop_assert!(pruned.len() < tape.len());
+    };
+    let mut boxed = Scratch::<Interval>::default();
     let mut points = Scratch::<f64>::default();
     let full_values = points.eval(tape, point, params).to_vec();
     let pruned_values = points.eval(&pruned, point, params).to_vec();
@@ -475,7 +482,7 @@ proptest! {
         for outputs in [&nodes[..], &nodes[nodes.len() - 1..]] {
             let tape = Tape::new(&c, outputs);
             check_pruned(&tape, outer, inner, point, &[param])?;
-            check_pruned_exact(&tape, outer, inner, point, &[param])?;
+            check_pruned_exact(&tape, (outer, inner), (point, &[param]))?;
         }
     }
 
@@ -490,7 +497,7 @@ proptest! {
         let tape = index.get(stdlib_tapes());
         let inner = inner_box(outer, point, shrink);
         check_pruned(tape, outer, inner, point, &[])?;
-        check_pruned_exact(tape, outer, inner, point, &[])?;
+        check_pruned_exact(tape, (outer, inner), (point, &[]))?;
     }
 }
 
@@ -522,7 +529,7 @@ fn exact_pruning_decides_sure_operands_only() {
     let mut pruned = 0;
     for tape in &tapes[SHAPES.len()..] {
         let outer = [Interval::new(1.5, 1.75); 4];
-        pruned += usize::from(check_pruned_exact(tape, outer, outer, [1.6; 4], &[]).unwrap());
+        pruned += usize::from(check_pruned_exact(tape, (outer, outer), ([1.6; 4], &[])).unwrap());
     }
     assert!(pruned > 0, "no CSG tape pruned exactly");
     let mut c = Context::new();

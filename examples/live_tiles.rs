@@ -1,7 +1,7 @@
 //! Draws the CPU's live screen-space tiles (src/render/tiles.rs) over the
 //! picture they render, for docs/method.md's figure: the live root tiles
 //! outlined in white, the live tiles of the next level in yellow, and the
-//! pixels of live leaves tinted cyan, as the render meets them (a ray
+//! pixels of live leaves tinted blue, as the render meets them (a ray
 //! leaves the tiles at its root). A tile drawn is live over some t-range
 //! of its pixels.
 //!
@@ -16,14 +16,14 @@ use imp4::render::output::write_atomic;
 use imp4::render::tiles::{LiveTile, LEAF_LEVEL};
 use imp4::render::{Overrides, Picture, Renderer};
 
-/// The outline colour of the levels above the leaves, the root tiles'
-/// first, and the leaves' tint (linear RGB).
+/// The outline colours of the two coarsest levels, the root tiles' first,
+/// and the leaves' tint (linear RGB).
 const COLOURS: [Vec3; 2] = [Vec3::new(1.0, 1.0, 1.0), Vec3::new(1.0, 0.7, 0.0)];
 const LEAF_TINT: Vec3 = Vec3::new(0.0, 0.6, 1.0);
 
 /// Outlines `tile` in `picture` in its level's colour.
 fn outline(picture: &mut Picture, tile: &LiveTile) {
-    let colour = COLOURS[tile.level.min(COLOURS.len() - 1)];
+    let colour = COLOURS[tile.level];
     let (right, bottom) = (tile.x + tile.width - 1, tile.y + tile.height - 1);
     for i in tile.x..=right {
         for j in [tile.y, bottom] {
@@ -74,8 +74,8 @@ fn main() -> Result<(), String> {
     for (colour, _) in picture.color.iter_mut().zip(&leaf).filter(|(_, &l)| l) {
         *colour = colour.lerp(LEAF_TINT, 0.45);
     }
-    // The finer levels on top.
-    tiles.retain(|tile| tile.level < LEAF_LEVEL);
+    // The two coarsest levels outlined, the finer on top.
+    tiles.retain(|tile| tile.level < COLOURS.len());
     tiles.sort_by_key(|tile| tile.level);
     for tile in &tiles {
         outline(&mut picture, tile);

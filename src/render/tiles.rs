@@ -66,12 +66,13 @@ struct Level {
 /// The levels, the root tiles first (whose t-range is their rays' whole
 /// spans); the last level's tiles are the leaves. Measured against other
 /// sizes in docs/method.md.
-const LEVELS: [Level; 3] = [
+const LEVELS: [Level; 4] = [
     Level {
         side: TILE as usize,
         parts: 1,
     },
     Level { side: 16, parts: 4 },
+    Level { side: 4, parts: 4 },
     Level { side: 4, parts: 4 },
 ];
 

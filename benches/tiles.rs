@@ -3,8 +3,10 @@
 //! build, then `render_cpu`), with the scene's tree depth against plain
 //! sampling (`tree_depth = 0`), sampled and certified roots; the fidget
 //! peer's orthographic cross-section (benches/peers/fidget) at 1024 x 1024;
-//! and the tiger's 128^3 retina. Each row is the median of the rounds,
-//! which interleave the renders so that all see the same load, with the
+//! and the tiger's 128^3 retina; each of these four by the walk down the
+//! 16-tree (`Culling::Walk`, main's renderer before the tiles) and by the
+//! default culling. Each row is the median of the rounds, which
+//! interleave the renders so that all see the same load, with the
 //! screen-space tiles live and tested at each level. Run with
 //! `cargo bench --bench tiles`; words after `--` keep only the renders
 //! whose name contains one; without `--bench` it is a smoke test at
@@ -18,20 +20,23 @@ mod common;
 
 use imp4::check::check_file;
 use imp4::ir::{Roots, Scene, ViewMode};
+use imp4::render::cpu::Culling;
 use imp4::render::{Overrides, Picture, RenderStats, Renderer};
 
-/// One render to time: its name, its scene and its overrides.
+/// One render to time: its name, its scene, its overrides and how the
+/// CPU culls.
 struct Case {
-    name: &'static str,
+    name: String,
     scene: usize,
     overrides: Overrides,
+    culling: Culling,
 }
 
 /// Checks, builds and renders a case; the time of all of it.
-fn run(scene: &Scene, overrides: Overrides) -> (Duration, Picture, RenderStats) {
+fn run(scene: &Scene, case: &Case) -> (Duration, Picture, RenderStats) {
     let start = Instant::now();
-    let renderer = Renderer::new(scene, scene.default_params(), overrides).unwrap();
-    let (picture, stats) = renderer.render_cpu(&|| ());
+    let renderer = Renderer::new(scene, scene.default_params(), case.overrides).unwrap();
+    let (picture, stats) = renderer.render_cpu_by(case.culling, &|| ());
     (start.elapsed(), picture, stats)
 }
 
@@ -64,43 +69,52 @@ fn main() {
         roots: Some(roots),
         ..Overrides::default()
     };
-    let cases = [
-        Case {
-            name: "tiger 1024x768 plain",
-            scene: 0,
-            overrides: tiger(0, Roots::Sampled),
-        },
-        Case {
-            name: "tiger 1024x768 sampled",
-            scene: 0,
-            overrides: tiger(depth, Roots::Sampled),
-        },
-        Case {
-            name: "tiger 1024x768 certified",
-            scene: 0,
-            overrides: tiger(depth, Roots::Certified),
-        },
-        Case {
-            name: "cross-section 1024x1024",
-            scene: 1,
-            overrides: Overrides {
+    // Each measure by the walk (main's renderer before the tiles) and by
+    // the default culling, side by side.
+    let measures = [
+        ("tiger 1024x768 sampled", 0, tiger(depth, Roots::Sampled)),
+        (
+            "tiger 1024x768 certified",
+            0,
+            tiger(depth, Roots::Certified),
+        ),
+        (
+            "cross-section 1024x1024",
+            1,
+            Overrides {
                 width: Some(side),
                 height: Some(side),
                 tree_depth: Some(common::tree_depth(scenes[1].render.tree_depth)),
                 ..Overrides::default()
             },
-        },
-        Case {
-            name: "tiger retina 128^3",
-            scene: 0,
-            overrides: Overrides {
+        ),
+        (
+            "tiger retina 128^3",
+            0,
+            Overrides {
                 view: Some(ViewMode::Volume),
                 retina: Some(retina),
                 tree_depth: Some(depth),
                 ..Overrides::default()
             },
-        },
+        ),
     ];
+    let mut cases = vec![Case {
+        name: "tiger 1024x768 plain".into(),
+        scene: 0,
+        overrides: tiger(0, Roots::Sampled),
+        culling: Culling::default(),
+    }];
+    for (name, scene, overrides) in measures {
+        for (culling, by) in [(Culling::Walk, "walk"), (Culling::default(), "default")] {
+            cases.push(Case {
+                name: format!("{name} {by}"),
+                scene,
+                overrides,
+                culling,
+            });
+        }
+    }
     let words: Vec<String> = std::env::args()
         .skip(1)
         .filter(|a| !a.starts_with("--"))
@@ -113,7 +127,7 @@ fn main() {
     for _ in 0..rounds {
         last.clear();
         for (case, times) in cases.iter().zip(&mut times) {
-            let (time, picture, stats) = run(&scenes[case.scene], case.overrides);
+            let (time, picture, stats) = run(&scenes[case.scene], case);
             times.push(time);
             last.push((picture, stats));
         }
@@ -123,34 +137,49 @@ fn main() {
         .map(|t| common::median(t).as_secs_f64())
         .collect();
     println!(
-        "| render (end to end, CPU) | time | F evals/pixel | hits | tiles live/tested by level |"
+        "| render (end to end, CPU) | time | F evals/pixel | enclosures/pixel | hits | tiles live/tested by level |"
     );
-    println!("|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|");
     for ((case, time), (picture, stats)) in cases.iter().zip(&medians).zip(&last) {
         let pixels = f64::from(picture.width) * f64::from(picture.height);
         let tiles: Vec<String> = (stats.tiles.live.iter().zip(&stats.tiles.tested))
             .map(|(live, tested)| format!("{live}/{tested}"))
             .collect();
         println!(
-            "| {} | {:.1} ms | {:.2} | {} | {} |",
+            "| {} | {:.1} ms | {:.2} | {:.2} | {} | {} |",
             case.name,
             1e3 * time,
             stats.evaluations as f64 / pixels,
+            stats.enclosures as f64 / pixels,
             stats.hits,
             tiles.join(", "),
         );
     }
-    if cases.len() < 5 {
+    // Case 0 is plain sampling, then each measure's walk and default.
+    if cases.len() < 9 {
         return;
     }
     println!();
+    for pair in 0..4 {
+        let (walk, default) = (1 + 2 * pair, 2 + 2 * pair);
+        println!(
+            "{}: default / walk = {:.3}x, pictures {}",
+            measures[pair].0,
+            medians[default] / medians[walk],
+            if last[walk].0 == last[default].0 {
+                "equal"
+            } else {
+                "DIFFER"
+            }
+        );
+    }
     println!(
         "plain / default = {:.2}x, certified / sampled = {:.2}x, retina / slice = {:.2}x; \
          default and plain pictures {}",
-        medians[0] / medians[1],
-        medians[2] / medians[1],
-        medians[4] / medians[1],
-        if last[0].0 == last[1].0 {
+        medians[0] / medians[2],
+        medians[4] / medians[2],
+        medians[8] / medians[2],
+        if last[0].0 == last[2].0 {
             "equal"
         } else {
             "DIFFER"

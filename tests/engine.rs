@@ -11,6 +11,7 @@ mod common;
 use imp4::ir::{CameraDefect, LookError, Scene};
 use imp4::render::engine::{Active, Progress};
 use imp4::render::image::pixels_within;
+use imp4::render::tiles::TILE;
 use imp4::render::{Backend, Engine, EngineError, Overrides, Picture, Renderer};
 
 use common::{check_relative, gpu_or_skip};
@@ -439,16 +440,22 @@ fn params_that_break_the_look_change_nothing() {
 
 /// A stop set from another thread while the rows are cast ends the render
 /// with `Stopped`, before most rows; the engine then renders whole again.
+/// The CPU casts bands of `TILE` rows (one tile each, at this width), each
+/// reported when done, so the flag is set as the first band finishes and
+/// only the bands then under way, one a worker, are finished after it.
 #[test]
 fn a_stop_set_during_a_render_stops_it_before_the_remaining_rows() {
     use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
     use std::sync::Arc;
 
     let scene = load("examples/tiger.imp4");
+    let workers = rayon::current_num_threads() as u64;
+    // Three bands a worker more than the workers can have under way.
+    let height = TILE * (workers as u32 + 3);
     let mut engine = Engine::new(
         &scene,
         scene.default_params(),
-        size(64, 400, 3),
+        size(TILE, height, 3),
         Backend::Cpu,
     )
     .unwrap();
@@ -456,25 +463,24 @@ fn a_stop_set_during_a_render_stops_it_before_the_remaining_rows() {
     engine.set_stop(Some(Arc::clone(&stop)));
     let rows = AtomicU64::new(0);
     let camera = engine.look().camera;
-    let stopped = engine.render(&camera, 64, 400, &|_: Progress| {
-        // The flag is set as the tenth row finishes, as Ctrl-C would be.
+    let stopped = engine.render(&camera, TILE, height, &|_: Progress| {
+        // The flag is set as the tenth row is reported, as Ctrl-C would be.
         if rows.fetch_add(1, Ordering::Relaxed) == 9 {
             stop.store(true, Ordering::Relaxed);
         }
     });
     assert!(matches!(stopped, Err(EngineError::Stopped)), "{stopped:?}");
-    // Only the rows under way when the flag was set were finished after it.
     let finished = rows.load(Ordering::Relaxed);
     assert!(
-        finished < 10 + rayon::current_num_threads() as u64,
-        "{finished} rows"
+        finished <= u64::from(TILE) * workers,
+        "{finished} rows of {height} with {workers} workers"
     );
     engine.set_stop(None);
     let whole = render(&mut engine, &scene);
     let fresh = Engine::new(
         &scene,
         scene.default_params(),
-        size(64, 400, 3),
+        size(TILE, height, 3),
         Backend::Cpu,
     )
     .unwrap();

@@ -35,7 +35,7 @@ mod tests;
 pub use lanes::{Lanes, LANES};
 pub use prune::PruneScratch;
 
-use crate::interval::{self, Interval};
+use crate::interval::{self, Coarse, Interval};
 use crate::ir::{Axis, BinaryOp, Context, Field, Node, NodeId, UnaryOp};
 
 /// One step of a tape; it writes the slot with its own index. Operands
@@ -204,6 +204,22 @@ impl Value for Interval {
     }
     fn powi(a: Interval, n: i32) -> Interval {
         a.powi(n)
+    }
+}
+
+/// [`Interval`]'s constants; the operations of [`Coarse`].
+impl Value for Coarse {
+    fn constant(x: f64) -> Coarse {
+        Coarse(<Interval as Value>::constant(x))
+    }
+    fn unary(op: UnaryOp, a: Coarse) -> Coarse {
+        Coarse::unary(op, a)
+    }
+    fn binary(op: BinaryOp, a: Coarse, b: Coarse) -> Coarse {
+        Coarse::binary(op, a, b)
+    }
+    fn powi(a: Coarse, n: i32) -> Coarse {
+        Coarse::powi(a, n)
     }
 }
 

@@ -73,25 +73,34 @@ impl Tape {
     /// [`Tape::prune`] deciding only the `min`s and `max`s whose operands
     /// are both sure over the box and strictly apart (see the module doc),
     /// so that the pruned tape's values are the full tape's bit for bit.
+    /// The slots may be enclosures coarser than [`Interval`]'s (such as
+    /// [`crate::interval::Coarse`]): whatever they decide, tight ones
+    /// decide too.
     ///
     /// # Panics
     /// If `slots` is shorter than the tape.
-    pub fn prune_exact(
+    pub fn prune_exact<S: Copy + Into<Interval>>(
         &self,
-        slots: &[Interval],
+        slots: &[S],
         scratch: &mut PruneScratch,
         out: &mut Tape,
     ) -> bool {
+        let choices =
+            |i: &Instruction| matches!(i, Instruction::Binary(BinaryOp::Min | BinaryOp::Max, ..));
+        if !self.instructions.iter().any(choices) {
+            return false;
+        }
         let slots = &slots[..self.len()];
+        let slot = |i: usize| -> Interval { slots[i].into() };
         let mut sure = std::mem::take(&mut scratch.sure);
         sure.clear();
         for (i, instruction) in self.instructions.iter().enumerate() {
             let operands_sure = instruction.operands().all(|a| sure[a as usize]);
-            sure.push(operands_sure && is_sure(instruction, slots[i], slots));
+            sure.push(operands_sure && is_sure(instruction, slot(i), &slot));
         }
         let decided = self.prune_by(
             |op, a, b| {
-                let (x, y) = (slots[a], slots[b]);
+                let (x, y) = (slot(a), slot(b));
                 let apart = x.hi < y.lo || y.hi < x.lo;
                 (sure[a] && sure[b] && apart)
                     .then(|| chosen(op, x, y))
@@ -180,9 +189,9 @@ impl Tape {
 /// an infinity, a NaN from one, or a pole), and every argument is inside
 /// the op's domain (so no point gives a NaN either, nor `atan2` a zero of
 /// the sign the interval cannot keep).
-fn is_sure(instruction: &Instruction, value: Interval, slots: &[Interval]) -> bool {
+fn is_sure(instruction: &Instruction, value: Interval, slots: &impl Fn(usize) -> Interval) -> bool {
     let finite = value.lo.is_finite() && value.hi.is_finite() && value.lo <= value.hi;
-    let arg = |a: u32| slots[a as usize];
+    let arg = |a: u32| slots(a as usize);
     finite
         && match *instruction {
             Instruction::Unary(op, a) => {

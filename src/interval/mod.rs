@@ -42,12 +42,15 @@
 //! (`round.rs`), elementary functions from std's libm plus a margin.
 
 mod arith;
+mod coarse;
 mod elementary;
 mod round;
 mod trig;
 
 #[cfg(test)]
 mod tests;
+
+pub use coarse::Coarse;
 
 use std::fmt;
 use std::ops::{Add, Div, Mul, Neg, Sub};
@@ -194,6 +197,13 @@ impl fmt::Debug for Interval {
         } else {
             write!(f, "[{:e}, {:e}]", self.lo, self.hi)
         }
+    }
+}
+
+impl From<Coarse> for Interval {
+    #[inline]
+    fn from(x: Coarse) -> Interval {
+        x.0
     }
 }
 

@@ -267,3 +267,76 @@ proptest! {
         }
     }
 }
+
+/// Whether `coarse` holds `tight` and lies within one float of it at
+/// each end (an infinite end of `tight` stays as it is, or comes in from
+/// an overflow only as far as `f64::MAX`).
+fn coarsens(coarse: Interval, tight: Interval) -> bool {
+    if !(tight.lo <= tight.hi) {
+        return coarse == tight || (coarse.is_nai() && tight.is_nai());
+    }
+    let near = |a: f64, b: f64| a == b || a.next_up() == b || a.next_down() == b;
+    coarse.lo <= tight.lo
+        && tight.hi <= coarse.hi
+        && near(coarse.lo, tight.lo)
+        && near(coarse.hi, tight.hi)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+    /// [`Coarse`] encloses [`Interval`]'s result of every operation, and
+    /// is at most one float wider at each end.
+    #[test]
+    fn coarse_encloses_the_tight_result_within_a_float(
+        (x, _) in interval_and_point(),
+        (y, _) in interval_and_point(),
+        n in exponent(),
+    ) {
+        let (cx, cy) = (Coarse(x), Coarse(y));
+        for &op in UnaryOp::ALL {
+            let (coarse, tight) = (Coarse::unary(op, cx).0, unary(op, x));
+            prop_assert!(coarsens(coarse, tight), "{op:?} {x:?}: {coarse:?} against {tight:?}");
+        }
+        for &op in BinaryOp::ALL {
+            let (coarse, tight) = (Coarse::binary(op, cx, cy).0, binary(op, x, y));
+            prop_assert!(
+                coarsens(coarse, tight),
+                "{op:?} {x:?} {y:?}: {coarse:?} against {tight:?}"
+            );
+        }
+        for n in [2, n] {
+            let (coarse, tight) = (Coarse::powi(cx, n).0, x.powi(n));
+            prop_assert!(coarsens(coarse, tight), "powi {x:?} {n}: {coarse:?} against {tight:?}");
+        }
+    }
+}
+
+#[test]
+fn coarse_regressions() {
+    let c = |lo, hi| Coarse(iv(lo, hi));
+    // Exact results are widened by a float: the price of no error term.
+    assert_eq!(
+        Coarse::binary(BinaryOp::Add, c(1.0, 2.0), c(3.0, 4.0)).0,
+        iv(4f64.next_down(), 6f64.next_up())
+    );
+    // A product with a zero end stays zero there, as does a square's.
+    assert_eq!(
+        Coarse::binary(BinaryOp::Mul, c(0.0, 2.0), c(3.0, f64::INFINITY))
+            .0
+            .lo,
+        0.0
+    );
+    assert_eq!(Coarse::powi(c(-1.0, 2.0), 2).0, iv(0.0, 4f64.next_up()));
+    assert_eq!(
+        Coarse::unary(UnaryOp::Sqrt, c(-4.0, 9.0)).0,
+        iv(0.0, 3f64.next_up())
+    );
+    // An overflow keeps a finite lower bound.
+    assert_eq!(
+        Coarse::binary(BinaryOp::Mul, c(1e300, 1e300), c(1e300, 1e300))
+            .0
+            .lo,
+        f64::MAX
+    );
+}

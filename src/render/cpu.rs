@@ -8,7 +8,7 @@
 //! and, per worker, one tile's rays and hits.
 //!
 //! A band is cut into tiles of [`TILE`] x [`TILE`] pixels, the one unit of
-//! work ([`Worker::tile`]; a cancellation check belongs where it starts).
+//! work ([`Worker::tile`]); the stop flag is read before each.
 //! A tile's rays are traced surface by surface: a surface with a tree of
 //! depth 0 by plain sampling of each ray's span, any other by the
 //! screen-space tiles ([`super::tiles`], in place of the walk down the
@@ -24,16 +24,28 @@ use super::camera::{Ray, Region};
 use super::prepared::{Prepared, PreparedSurface};
 use super::roots::RayField;
 use super::rules::{distance_to_boundary, highlight, shade, FieldEvaluator, Picture, RenderStats};
-use super::sampler::Sampler;
-use super::tiles::{span, RootTile, TilePass, TILE};
+use super::tiles::{RootTile, TilePass, TILE};
+use super::walk;
 use crate::ir::Color;
 
+/// How the CPU culls the sample intervals of a surface whose tree is
+/// deeper than 0 (a tree of depth 0 is plain sampling either way).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub enum Culling {
+    /// Each ray walks the world-space 16-tree ([`super::walk`]).
+    Walk,
+    /// Screen-space tiles ([`super::tiles`]).
+    #[default]
+    Tiles,
+}
+
 /// Renders the picture. `progress` is called once per finished row (a
-/// band's rows when the band is done); a band that starts once `stopped`
-/// holds is left as the background.
+/// band's rows when the band is done); once `stopped` holds, no band or
+/// tile starts, and the bands under way are not finished.
 pub fn render<E, M>(
     prepared: &Prepared,
     make_evaluators: M,
+    culling: Culling,
     progress: &(dyn Fn() + Sync),
     stopped: &(dyn Fn() -> bool + Sync),
 ) -> (Picture, RenderStats)
@@ -57,6 +69,7 @@ where
             || Worker {
                 prepared,
                 evaluators: make_evaluators(),
+                culling,
                 counts: RenderStats::default(),
                 tiles: TilePass::new(prepared),
                 rays: Vec::new(),
@@ -72,6 +85,10 @@ where
                 let rows = (colors.len() / row_length) as u32;
                 let mut hits = 0;
                 for x in (0..width).step_by(TILE as usize) {
+                    // A wide band is many tiles: a stop ends it between two.
+                    if x > 0 && stopped() {
+                        return RenderStats::default();
+                    }
                     let tile = Region {
                         x: region.x + x,
                         y: region.y + band as u32 * TILE,
@@ -106,6 +123,7 @@ struct Hit {
 struct Worker<'a, E> {
     prepared: &'a Prepared,
     evaluators: Vec<E>,
+    culling: Culling,
     /// The evaluations, enclosures and tiles of the band in hand.
     counts: RenderStats,
     tiles: TilePass<'a>,
@@ -192,7 +210,7 @@ impl<E: FieldEvaluator> Worker<'_, E> {
                     .map(|hit| hit.map_or(f64::INFINITY, |h| h.t)),
             );
             self.roots.clear();
-            if surface.tree.depth == 0 {
+            if surface.tree.depth == 0 || self.culling == Culling::Walk {
                 for n in 0..self.local.len() {
                     let root = self.first_root(index, surface, n);
                     self.roots.push(root);
@@ -225,22 +243,17 @@ impl<E: FieldEvaluator> Worker<'_, E> {
         }
     }
 
-    /// By plain sampling, the first root of F along the tile's ray `n`
-    /// (surface coordinates) before its limit.
+    /// The first root of F along the tile's ray `n` (surface coordinates)
+    /// before its limit, by the walk down the surface's tree (plain
+    /// sampling for a tree of depth 0).
     fn first_root(&mut self, index: usize, surface: &PreparedSurface, n: usize) -> Option<f64> {
         let (ray, limit) = (&self.local[n], self.limits[n]);
-        let (enter, exit) = span(surface, ray)?;
-        if enter >= limit {
-            return None;
-        }
         let mut f = Probe {
             evaluator: &mut self.evaluators[index],
             ray,
             counts: &mut self.counts,
         };
-        Sampler::new(self.prepared, enter, exit)
-            .leaf(&mut f, enter, exit, limit)
-            .break_value()?
+        walk::first_root(self.prepared, surface, ray, limit, &mut f)
     }
 
     /// The colour of a hit along `ray`.

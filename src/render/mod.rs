@@ -36,6 +36,7 @@ pub mod rules;
 mod sampler;
 pub mod tiles;
 pub mod volume;
+mod walk;
 
 pub use builds::BuildProgress;
 pub use camera::{Frame, Ray, Region, View};

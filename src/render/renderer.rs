@@ -293,6 +293,16 @@ impl Renderer {
 
     /// Renders on the CPU; `progress` is called once per finished row.
     pub fn render_cpu(&self, progress: &(dyn Fn() + Sync)) -> (Picture, RenderStats) {
+        self.render_cpu_by(cpu::Culling::default(), progress)
+    }
+
+    /// [`Renderer::render_cpu`] with the given culling, which never
+    /// changes the picture (benches/tiles.rs measures one against the other).
+    pub fn render_cpu_by(
+        &self,
+        culling: cpu::Culling,
+        progress: &(dyn Fn() + Sync),
+    ) -> (Picture, RenderStats) {
         let stop = || self.stopped();
         cpu::render(
             &self.prepared,
@@ -303,6 +313,7 @@ impl Renderer {
                     .map(|f| f.point_evaluator(&self.params))
                     .collect()
             },
+            culling,
             progress,
             &stop,
         )

@@ -50,7 +50,7 @@ use super::roots::RayField;
 use super::rules::{slab_range, RenderStats, Slabs, INTERVAL_GUARD};
 use super::sampler::Sampler;
 use crate::eval::{Lanes, PruneScratch, Scratch, Tape, LANES};
-use crate::interval::Interval;
+use crate::interval::{Coarse, Interval};
 use crate::ir::Roots;
 
 /// The root tiles' side in pixels: the CPU backend's unit of work.
@@ -105,11 +105,22 @@ struct Pixel<'a> {
     /// before its limit).
     search: Option<Sampler<'a>>,
     /// The first and the last sample's ray parameters: no point outside
-    /// is evaluated.
+    /// is evaluated (`last` is -inf once the search has ended).
     first: f64,
     last: f64,
     limit: f64,
     root: Option<f64>,
+}
+
+impl Pixel<'_> {
+    /// The part of the span that a tile starting at `t0` reaches over
+    /// `widened` (its t-range widened by the reach), if the ray is live
+    /// there. A ray whose search ended has no span left (`last` is -inf).
+    #[inline(always)]
+    fn reaches(&self, t0: f64, (from, to): (f64, f64)) -> Option<(f64, f64)> {
+        let (a, b) = (from.max(self.first), to.min(self.last));
+        (t0 < self.limit && a <= b).then_some((a, b))
+    }
 }
 
 /// One worker's buffers for the tile pass.
@@ -120,6 +131,8 @@ pub(super) struct TilePass<'a> {
     width: usize,
     /// How far beyond its t-range a tile's box reaches along each ray.
     reach: f64,
+    /// The tiles' enclosures, and the certified searches' (tight).
+    coarse: Scratch<Coarse>,
     intervals: Scratch<Interval>,
     prune: PruneScratch,
     /// By level, the tape a live tile of that level hands its children.
@@ -208,6 +221,7 @@ impl<'a> TilePass<'a> {
             pixels: Vec::new(),
             width: 0,
             reach: 0.0,
+            coarse: Scratch::default(),
             intervals: Scratch::default(),
             prune: PruneScratch::default(),
             tapes: vec![Tape::default(); LEVELS.len()],
@@ -295,8 +309,11 @@ impl<'a> TilePass<'a> {
             return;
         };
         counts.tiles.tested[level] += 1;
-        let sides = [0, 1, 2, 3].map(|i| Interval::new(lo[i], hi[i]));
-        if !self.intervals.eval(tape, sides, params)[0].may_contain_zero() {
+        let sides = [0, 1, 2, 3].map(|i| Coarse(Interval::new(lo[i], hi[i])));
+        if !self.coarse.eval(tape, sides, params)[0]
+            .0
+            .may_contain_zero()
+        {
             return;
         }
         counts.tiles.live[level] += 1;
@@ -326,7 +343,7 @@ impl<'a> TilePass<'a> {
             return;
         }
         let mut pruned = std::mem::take(&mut self.tapes[level]);
-        let shorter = tape.prune_exact(self.intervals.slots(), &mut self.prune, &mut pruned);
+        let shorter = tape.prune_exact(self.coarse.slots(), &mut self.prune, &mut pruned);
         let children_tape = if shorter { &pruned } else { tape };
         let Level { side, parts } = LEVELS[level + 1];
         let part = (t1 - t0) / f64::from(parts);
@@ -363,21 +380,22 @@ impl<'a> TilePass<'a> {
     /// The part of pixel `n`'s span that a tile over [t0, t1] reaches, if
     /// the pixel is live there.
     fn reaches(&self, n: usize, (t0, t1): (f64, f64)) -> Option<(f64, f64)> {
-        let pixel = &self.pixels[n];
-        let a = (t0 - self.reach).max(pixel.first);
-        let b = (t1 + self.reach).min(pixel.last);
-        (pixel.search.is_some() && t0 < pixel.limit && a <= b).then_some((a, b))
+        self.pixels[n].reaches(t0, (t0 - self.reach, t1 + self.reach))
     }
 
     /// The box that `rect`'s live rays reach over [t0, t1], if one is live.
-    fn reached(&self, rect: Rect, t: (f64, f64)) -> Option<(DVec4, DVec4)> {
+    fn reached(&self, rect: Rect, (t0, t1): (f64, f64)) -> Option<(DVec4, DVec4)> {
         let (mut lo, mut hi) = (DVec4::INFINITY, DVec4::NEG_INFINITY);
-        for n in self.indices(rect) {
-            if let Some((a, b)) = self.reaches(n, t) {
-                let ray = &self.pixels[n].ray;
-                let (p, q) = (ray.at(a), ray.at(b));
-                lo = lo.min(p.min(q));
-                hi = hi.max(p.max(q));
+        let widened = (t0 - self.reach, t1 + self.reach);
+        // Row by row, the loop that every tested tile runs.
+        for y in rect.y..rect.y + rect.height {
+            let row = y * self.width + rect.x;
+            for pixel in &self.pixels[row..row + rect.width] {
+                if let Some((a, b)) = pixel.reaches(t0, widened) {
+                    let (p, q) = (pixel.ray.at(a), pixel.ray.at(b));
+                    lo = lo.min(p.min(q));
+                    hi = hi.max(p.max(q));
+                }
             }
         }
         (lo.x <= hi.x).then_some((lo, hi))
@@ -445,6 +463,7 @@ impl<'a> TilePass<'a> {
             if let ControlFlow::Break(root) = search.leaf(&mut f, t.0, t.1, pixel.limit) {
                 pixel.root = root;
                 pixel.search = None;
+                pixel.last = f64::NEG_INFINITY;
             }
         }
     }

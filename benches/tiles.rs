@@ -32,12 +32,26 @@ struct Case {
     culling: Culling,
 }
 
-/// Checks, builds and renders a case; the time of all of it.
-fn run(scene: &Scene, case: &Case) -> (Duration, Picture, RenderStats) {
-    let start = Instant::now();
+/// The CPU time of this process so far, all threads (user and system),
+/// from /proc/self/stat in its clock ticks of 1/100 s (Linux; `None`
+/// elsewhere). Under the load of other builds the wall time of a render
+/// swings with its share of the cores; its CPU time much less.
+fn cpu_time() -> Option<Duration> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The fields after the command's closing parenthesis; utime and
+    // stime are the 14th and 15th of the line.
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let ticks: u64 = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    Some(Duration::from_millis(10 * ticks))
+}
+
+/// Checks, builds and renders a case; the wall and CPU time of all of it.
+fn run(scene: &Scene, case: &Case) -> (Duration, Option<Duration>, Picture, RenderStats) {
+    let (start, cpu) = (Instant::now(), cpu_time());
     let renderer = Renderer::new(scene, scene.default_params(), case.overrides).unwrap();
     let (picture, stats) = renderer.render_cpu_by(case.culling, &|| ());
-    (start.elapsed(), picture, stats)
+    let cpu = cpu.zip(cpu_time()).map(|(before, after)| after - before);
+    (start.elapsed(), cpu, picture, stats)
 }
 
 fn main() {
@@ -122,33 +136,40 @@ fn main() {
     let cases: Vec<Case> = (cases.into_iter())
         .filter(|case| words.is_empty() || words.iter().any(|w| case.name.contains(w.as_str())))
         .collect();
-    let mut times = vec![Vec::new(); cases.len()];
+    let (mut times, mut cpu_times) = (vec![Vec::new(); cases.len()], vec![Vec::new(); cases.len()]);
     let mut last = Vec::new();
     for _ in 0..rounds {
         last.clear();
-        for (case, times) in cases.iter().zip(&mut times) {
-            let (time, picture, stats) = run(&scenes[case.scene], case);
+        for (case, (times, cpu_times)) in cases.iter().zip(times.iter_mut().zip(&mut cpu_times)) {
+            let (time, cpu, picture, stats) = run(&scenes[case.scene], case);
             times.push(time);
+            cpu_times.extend(cpu);
             last.push((picture, stats));
         }
     }
-    let medians: Vec<f64> = times
-        .into_iter()
-        .map(|t| common::median(t).as_secs_f64())
+    let median =
+        |times: Vec<Duration>| (!times.is_empty()).then(|| common::median(times).as_secs_f64());
+    let medians: Vec<f64> = times.into_iter().map(|t| median(t).unwrap()).collect();
+    // The wall times where the CPU times are unknown.
+    let cpu_medians: Vec<f64> = (cpu_times.into_iter().zip(&medians))
+        .map(|(t, &wall)| median(t).unwrap_or(wall))
         .collect();
     println!(
-        "| render (end to end, CPU) | time | F evals/pixel | enclosures/pixel | hits | tiles live/tested by level |"
+        "| render (end to end, CPU) | time | CPU time | F evals/pixel | enclosures/pixel | hits | tiles live/tested by level |"
     );
-    println!("|---|---|---|---|---|---|");
-    for ((case, time), (picture, stats)) in cases.iter().zip(&medians).zip(&last) {
+    println!("|---|---|---|---|---|---|---|");
+    for (((case, time), cpu), (picture, stats)) in
+        cases.iter().zip(&medians).zip(&cpu_medians).zip(&last)
+    {
         let pixels = f64::from(picture.width) * f64::from(picture.height);
         let tiles: Vec<String> = (stats.tiles.live.iter().zip(&stats.tiles.tested))
             .map(|(live, tested)| format!("{live}/{tested}"))
             .collect();
         println!(
-            "| {} | {:.1} ms | {:.2} | {:.2} | {} | {} |",
+            "| {} | {:.1} ms | {:.0} ms | {:.2} | {:.2} | {} | {} |",
             case.name,
             1e3 * time,
+            1e3 * cpu,
             stats.evaluations as f64 / pixels,
             stats.enclosures as f64 / pixels,
             stats.hits,
@@ -163,9 +184,10 @@ fn main() {
     for pair in 0..4 {
         let (walk, default) = (1 + 2 * pair, 2 + 2 * pair);
         println!(
-            "{}: default / walk = {:.3}x, pictures {}",
+            "{}: default / walk = {:.3}x, CPU time {:.3}x, pictures {}",
             measures[pair].0,
             medians[default] / medians[walk],
+            cpu_medians[default] / cpu_medians[walk],
             if last[walk].0 == last[default].0 {
                 "equal"
             } else {

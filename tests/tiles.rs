@@ -2,9 +2,11 @@
 //! sampling, on random well-typed scenes (tests/common/scene_gen.rs, the
 //! fuzzer's generator): no tile the pass drops holds a sign change that
 //! plain sampling finds. Every sample interval of every ray whose ends
-//! differ in sign overlaps the t-range of a live leaf over that ray's
-//! pixel, with no ray leaving the tiles at a root, so every sign change
-//! along it counts, not only the first.
+//! differ in sign starts in the t-range (widened by the guard) of a live
+//! leaf over that ray's pixel, so that the leaf chooses it, with no ray
+//! leaving the tiles at a root, so every sign change along it counts, not
+//! only the first. And the walk down the 16-tree, which the tiles replace
+//! on the CPU, draws the same pictures as they do.
 
 #[path = "common/scene_gen.rs"]
 #[allow(dead_code)]
@@ -12,9 +14,10 @@ mod scene_gen;
 
 use imp4::check::check_source;
 use imp4::eval::{PointEvaluator, Tape};
-use imp4::ir::ViewMode;
+use imp4::ir::{Roots, ViewMode};
+use imp4::render::cpu::Culling;
 use imp4::render::tiles::{span, LiveTile, LEAF_LEVEL};
-use imp4::render::{sign_change, Overrides, Renderer};
+use imp4::render::{sign_change, Overrides, Renderer, INTERVAL_GUARD};
 use proptest::prelude::*;
 use scene_gen::{scene, SplitMix};
 
@@ -46,14 +49,17 @@ fn sign_changes(
         .collect()
 }
 
-/// Whether a live leaf of surface `index` over pixel (i, j) meets [a, b].
+/// Whether a live leaf of surface `index` over pixel (i, j) chooses the
+/// sample interval [a, b]: it starts in the leaf's t-range widened by
+/// `INTERVAL_GUARD` of an interval (`b - a`) at each end.
 fn covered(leaves: &[LiveTile], index: usize, (i, j): (u32, u32), (a, b): (f64, f64)) -> bool {
+    let guard = INTERVAL_GUARD * (b - a);
     leaves.iter().any(|tile| {
         tile.surface == index
             && (tile.x..tile.x + tile.width).contains(&i)
             && (tile.y..tile.y + tile.height).contains(&j)
-            && tile.t.0 <= b
-            && a <= tile.t.1
+            && tile.t.0 - guard <= a
+            && a < tile.t.1 + guard
     })
 }
 
@@ -96,6 +102,42 @@ proptest! {
                     }
                 }
             }
+        }
+    }
+}
+
+/// The walk down the 16-tree (`Culling::Walk`, kept for benches/tiles.rs)
+/// and the tiles draw the same pictures, byte for byte, in both root
+/// modes and in both views, at several tree depths.
+#[test]
+fn the_walk_and_the_tiles_draw_the_same_pictures() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    for example in ["tiger", "csg", "ditorus", "tesseract"] {
+        let path = std::path::Path::new(root).join(format!("examples/{example}.imp4"));
+        let checked = imp4::check::check_file(&path).expect("the examples read");
+        let scene = checked.scene.expect("the examples check");
+        for (roots, view, tree_depth) in [
+            (Roots::Sampled, ViewMode::Slice, 3),
+            (Roots::Certified, ViewMode::Slice, 5),
+            (Roots::Sampled, ViewMode::Volume, 4),
+        ] {
+            let overrides = Overrides {
+                width: Some(SIDE),
+                height: Some(SIDE * 3 / 4),
+                retina: Some(16),
+                view: Some(view),
+                roots: Some(roots),
+                tree_depth: Some(tree_depth),
+                ..Overrides::default()
+            };
+            let renderer = Renderer::new(&scene, scene.default_params(), overrides).unwrap();
+            let (walk, _) = renderer.render_cpu_by(Culling::Walk, &|| ());
+            let (tiles, stats) = renderer.render_cpu_by(Culling::Tiles, &|| ());
+            assert!(stats.hits > 0, "{example}: nothing drawn");
+            assert!(
+                walk == tiles,
+                "{example}, {roots:?}, {view:?}, depth {tree_depth}: the pictures differ"
+            );
         }
     }
 }

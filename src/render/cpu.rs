@@ -12,7 +12,8 @@
 //! A tile's rays are traced surface by surface: a surface with a tree of
 //! depth 0 by plain sampling of each ray's span, any other by the
 //! screen-space tiles ([`super::tiles`], in place of the walk down the
-//! world-space 16-tree, which the GPU backend keeps: docs/method.md
+//! world-space 16-tree, which the GPU backend keeps, and [`Culling::Walk`]
+//! too, for benches/tiles.rs to measure beside the tiles: docs/method.md
 //! section 4.6 gives the measurements and the decision).
 //! Either way every hit is the one plain sampling finds, and the hits are
 //! shaded with F's full gradient.

@@ -41,10 +41,11 @@
 //!   plain trees while the full ones are built.
 //! - The CPU backend draws a surface whose tree is deeper than 0 with
 //!   screen-space tiles instead of the walk ([`super::tiles`],
-//!   docs/method.md): the same rule with a live leaf tile's t-range in
-//!   place of a leaf's. An interval that no live leaf tile chooses lies in
-//!   the box of a tile whose enclosure excludes 0, so the tiles too find
-//!   plain sampling's first sign change, and its root.
+//!   docs/method.md): a live leaf tile chooses the intervals that start
+//!   in its t-range (widened by the same guard), not those that overlap
+//!   it. An interval that no live leaf tile chooses lies in the box of a
+//!   tile whose enclosure excludes 0, so the tiles too find plain
+//!   sampling's first sign change, and its root.
 //! - Sampled roots (`roots = sampled`): F is evaluated at both ends of
 //!   each chosen interval, and a sign change between t_a and t_b brackets
 //!   a root.

@@ -1,8 +1,8 @@
 //! One ray's sample intervals (the rules of [`crate::render`]): a
 //! [`Sampler`] cuts a span into the settings' `samples` equal intervals
-//! and searches, in order and each once, those that a screen-space leaf
-//! tile chooses (or the whole span, for plain sampling), by the settings'
-//! root rule ([`super::roots`]).
+//! and searches, in order and each once, those that a 16-tree leaf or a
+//! screen-space leaf tile chooses ([`Choice`]; the whole span, for plain
+//! sampling), by the settings' root rule ([`super::roots`]).
 //!
 //! In: the span's ends, F along the ray ([`RayField`]), the t-ranges to
 //! search and the nearest hit so far. Out: the first root. What holds:
@@ -18,10 +18,25 @@ use super::roots::{certified_root, refine, sign_change, RayField};
 use super::rules::INTERVAL_GUARD;
 use crate::ir::Roots;
 
+/// Which sample intervals a t-range [t0, t1] chooses, each widened by
+/// [`INTERVAL_GUARD`] of an interval against rounding.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Choice {
+    /// Those that overlap it: the rule of the 16-tree's leaves (see
+    /// [`crate::render`]) and of plain sampling (the whole span).
+    Overlapping,
+    /// Those that start in it: the screen-space tiles' rule, whose
+    /// t-ranges partition the span, so that each interval belongs to one
+    /// leaf (or two, within the guard), and a leaf's box need reach only
+    /// one interval past its end ([`super::tiles`]).
+    Starting,
+}
+
 /// The sample intervals of one ray's span (see [`crate::render`]) and how
 /// far they have been evaluated.
 pub struct Sampler<'a> {
     prepared: &'a Prepared,
+    choice: Choice,
     enter: f64,
     step: f64,
     samples: usize,
@@ -32,10 +47,11 @@ pub struct Sampler<'a> {
 }
 
 impl<'a> Sampler<'a> {
-    pub fn new(prepared: &'a Prepared, enter: f64, exit: f64) -> Sampler<'a> {
+    pub fn new(prepared: &'a Prepared, choice: Choice, enter: f64, exit: f64) -> Sampler<'a> {
         let samples = prepared.settings.samples as usize;
         Sampler {
             prepared,
+            choice,
             enter,
             step: (exit - enter) / samples as f64,
             samples,
@@ -60,15 +76,25 @@ impl<'a> Sampler<'a> {
     }
 
     /// The intervals not yet searched that [`Sampler::leaf`] over [t0, t1]
-    /// would search, before any limit: those that overlap [t0, t1] widened
-    /// by [`INTERVAL_GUARD`] (searching extra intervals in order never
-    /// changes which root comes first).
+    /// would search, before any limit: those that the [`Choice`] picks
+    /// for [t0, t1] widened by [`INTERVAL_GUARD`] (searching extra
+    /// intervals in order never changes which root comes first).
     fn intervals(&self, t0: f64, t1: f64) -> Range<usize> {
         let index = |t: f64| (t - self.enter) / self.step;
-        let first = (index(t0) - INTERVAL_GUARD).floor().max(0.0) as usize;
-        let end =
-            ((index(t1) + INTERVAL_GUARD).floor() + 1.0).clamp(0.0, self.samples as f64) as usize;
-        first.max(self.next)..end
+        let (first, end) = match self.choice {
+            // k + 1 > index(t0) and k < index(t1), widened.
+            Choice::Overlapping => (
+                (index(t0) - INTERVAL_GUARD).floor(),
+                (index(t1) + INTERVAL_GUARD).floor() + 1.0,
+            ),
+            // index(t0) <= k < index(t1), widened.
+            Choice::Starting => (
+                (index(t0) - INTERVAL_GUARD).ceil(),
+                (index(t1) + INTERVAL_GUARD).ceil(),
+            ),
+        };
+        let samples = self.samples as f64;
+        (first.clamp(0.0, samples) as usize).max(self.next)..end.clamp(0.0, samples) as usize
     }
 
     /// The samples whose F a sampled search of [`Sampler::leaf`] over

@@ -17,20 +17,28 @@
 //!   t-range into equal parts; the root tile's t-range runs from the first
 //!   to the last sample of its rays, so the leaves' t-ranges partition
 //!   every span.
+//! - A leaf chooses, of each live ray, the sample intervals that *start*
+//!   in its t-range widened by [`INTERVAL_GUARD`] of an interval
+//!   ([`Choice::Starting`]); the leaves' t-ranges partition the span, so
+//!   every interval has a leaf.
 //! - A tile's box holds every point its live rays evaluate for it: each
-//!   live ray's points over its t-range widened by `reach` (1.25 sample
-//!   intervals of the tile's rays, which holds every interval that
-//!   [`Sampler::leaf`] chooses for a leaf, guard included) and within its
-//!   span. Rounding is monotone, so the points computed between two ray
+//!   live ray's points over its t-range widened by `reach` (a quarter of
+//!   the tile's rays' longest sample interval before it, and 1.25 after:
+//!   the chosen intervals start at most a guard before the t-range and
+//!   end at most one interval and a guard after it) and within its span.
+//!   Rounding is monotone, so the points computed between two ray
 //!   parameters lie in the box of the two computed ends: the box needs no
 //!   margin. A ray is live in a tile until its root is found, and while
 //!   the tile's t-range starts before its limit.
-//! - A tile whose enclosure excludes 0 (or is empty) is dropped for every
-//!   ray in it. An interval of a ray that no live leaf chooses overlaps a
-//!   dropped tile's t-range, so it lies in that tile's box (it is shorter
-//!   than `reach`): F has no sign change on it and its enclosure excludes
-//!   0, as plain sampling would find. Searching the chosen intervals in
-//!   order, each once, therefore finds plain sampling's first root.
+//! - A tile's enclosure is [`Coarse`]: each bound of + - * squares and
+//!   sqrt rounded one float outward blindly, a superset of the tight
+//!   [`Interval`]'s without its exact error terms. A tile whose
+//!   enclosure excludes 0 (or is empty) is dropped for every ray in it.
+//!   An interval of a ray that no live leaf chooses starts in a dropped
+//!   tile's t-range widened by the guard, so it lies in that tile's box:
+//!   F has no sign change on it and its (tight) enclosure excludes 0, as
+//!   plain sampling would find. Searching the chosen intervals in order,
+//!   each once, therefore finds plain sampling's first root.
 //! - A live tile hands its children its tape pruned by
 //!   [`Tape::prune_exact`] over its box, which holds theirs: the pruned
 //!   tape gives the full tape's values and enclosures bit for bit there,
@@ -39,6 +47,9 @@
 //!   will read is evaluated first, [`LANES`] points at a time, then each
 //!   ray's search reads them (certified searches evaluate as they go,
 //!   since most of their intervals are decided by an enclosure alone).
+//!   A certified search's enclosure of an interval is the tight one, as
+//!   the walk's, so that both decide alike; its coarse one is taken
+//!   first, and where that excludes 0 so does the tight one.
 
 use std::ops::ControlFlow;
 
@@ -48,7 +59,7 @@ use super::camera::Ray;
 use super::prepared::{Prepared, PreparedSurface};
 use super::roots::RayField;
 use super::rules::{slab_range, RenderStats, Slabs, INTERVAL_GUARD};
-use super::sampler::Sampler;
+use super::sampler::{Choice, Sampler};
 use crate::eval::{Lanes, PruneScratch, Scratch, Tape, LANES};
 use crate::interval::{Coarse, Interval};
 use crate::ir::Roots;
@@ -129,8 +140,9 @@ pub(super) struct TilePass<'a> {
     /// The root tile's rays' searches, row by row, `width` a row.
     pixels: Vec<Pixel<'a>>,
     width: usize,
-    /// How far beyond its t-range a tile's box reaches along each ray.
-    reach: f64,
+    /// How far before and after its t-range a tile's box reaches along
+    /// each ray.
+    reach: (f64, f64),
     /// The tiles' enclosures, and the certified searches' (tight).
     coarse: Scratch<Coarse>,
     intervals: Scratch<Interval>,
@@ -220,7 +232,7 @@ impl<'a> TilePass<'a> {
             prepared,
             pixels: Vec::new(),
             width: 0,
-            reach: 0.0,
+            reach: (0.0, 0.0),
             coarse: Scratch::default(),
             intervals: Scratch::default(),
             prune: PruneScratch::default(),
@@ -262,7 +274,7 @@ impl<'a> TilePass<'a> {
         for (ray, &limit) in rays.iter().zip(limits) {
             let search = span(surface, ray)
                 .filter(|&(enter, _)| enter < limit)
-                .map(|(enter, exit)| Sampler::new(prepared, enter, exit));
+                .map(|(enter, exit)| Sampler::new(prepared, Choice::Starting, enter, exit));
             let ends = search.as_ref().map(|s| (s.sample_t(0), s.last_t()));
             let (enter, exit) = ends.unwrap_or((f64::INFINITY, f64::NEG_INFINITY));
             first = first.min(enter);
@@ -277,7 +289,13 @@ impl<'a> TilePass<'a> {
                 root: None,
             });
         }
-        self.reach = (1.0 + 4.0 * INTERVAL_GUARD) * step;
+        // A leaf chooses the intervals that start in its t-range widened
+        // by the guard (Choice::Starting); four guards leave room for
+        // rounding, as the walk's rule does.
+        self.reach = (
+            4.0 * INTERVAL_GUARD * step,
+            (1.0 + 4.0 * INTERVAL_GUARD) * step,
+        );
         let tiles = &mut counts.tiles;
         tiles.tested.resize(LEVELS.len(), 0);
         tiles.live.resize(LEVELS.len(), 0);
@@ -380,13 +398,13 @@ impl<'a> TilePass<'a> {
     /// The part of pixel `n`'s span that a tile over [t0, t1] reaches, if
     /// the pixel is live there.
     fn reaches(&self, n: usize, (t0, t1): (f64, f64)) -> Option<(f64, f64)> {
-        self.pixels[n].reaches(t0, (t0 - self.reach, t1 + self.reach))
+        self.pixels[n].reaches(t0, (t0 - self.reach.0, t1 + self.reach.1))
     }
 
     /// The box that `rect`'s live rays reach over [t0, t1], if one is live.
     fn reached(&self, rect: Rect, (t0, t1): (f64, f64)) -> Option<(DVec4, DVec4)> {
         let (mut lo, mut hi) = (DVec4::INFINITY, DVec4::NEG_INFINITY);
-        let widened = (t0 - self.reach, t1 + self.reach);
+        let widened = (t0 - self.reach.0, t1 + self.reach.1);
         // Row by row, the loop that every tested tile runs.
         for y in rect.y..rect.y + rect.height {
             let row = y * self.width + rect.x;
@@ -445,6 +463,7 @@ impl<'a> TilePass<'a> {
             live,
             ends,
             points,
+            coarse,
             intervals,
             ..
         } = self;
@@ -457,6 +476,7 @@ impl<'a> TilePass<'a> {
                 ray: &pixel.ray,
                 ends: &ends[start..end],
                 points: &mut *points,
+                coarse: &mut *coarse,
                 intervals: &mut *intervals,
                 counts: &mut *counts,
             };
@@ -478,6 +498,7 @@ struct LeafField<'s> {
     /// Ray parameters and F there, in increasing order.
     ends: &'s [(f64, f64)],
     points: &'s mut Scratch<f64>,
+    coarse: &'s mut Scratch<Coarse>,
     intervals: &'s mut Scratch<Interval>,
     counts: &'s mut RenderStats,
 }
@@ -504,6 +525,11 @@ impl RayField for LeafField<'_> {
         let (p, q) = (self.ray.at(t0), self.ray.at(t1));
         let (lo, hi) = (p.min(q), p.max(q));
         let sides = [0, 1, 2, 3].map(|i| Interval::new(lo[i], hi[i]));
-        self.intervals.eval(self.tape, sides, self.params)[0].may_contain_zero()
+        // The coarse enclosure holds the tight one, so where it excludes 0
+        // the tight one does too: the same answer, most often for less.
+        self.coarse.eval(self.tape, sides.map(Coarse), self.params)[0]
+            .0
+            .may_contain_zero()
+            && self.intervals.eval(self.tape, sides, self.params)[0].may_contain_zero()
     }
 }

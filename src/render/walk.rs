@@ -28,7 +28,7 @@ use super::camera::Ray;
 use super::prepared::{Prepared, PreparedSurface};
 use super::roots::RayField;
 use super::rules::{slab_range, Slabs};
-use super::sampler::Sampler;
+use super::sampler::{Choice, Sampler};
 use crate::tree16::{self, kept_before, Cell};
 
 /// The first root of F (`f`) along `ray` (surface coordinates) before
@@ -52,7 +52,7 @@ pub(super) fn first_root(
     if enter >= limit {
         return None;
     }
-    let mut sampler = Sampler::new(prepared, enter, exit);
+    let mut sampler = Sampler::new(prepared, Choice::Overlapping, enter, exit);
     let tree = &surface.tree;
     let depth = tree.depth as usize;
     if depth == 0 {

@@ -181,11 +181,11 @@ fn main() {
         return;
     }
     println!();
-    for pair in 0..4 {
+    for (pair, (name, ..)) in measures.iter().enumerate() {
         let (walk, default) = (1 + 2 * pair, 2 + 2 * pair);
         println!(
             "{}: default / walk = {:.3}x, CPU time {:.3}x, pictures {}",
-            measures[pair].0,
+            name,
             medians[default] / medians[walk],
             cpu_medians[default] / cpu_medians[walk],
             if last[walk].0 == last[default].0 {

@@ -39,6 +39,13 @@ fn up(x: f64) -> f64 {
     -down(-x)
 }
 
+/// Whether `x` is a proper interval: neither EMPTY nor NaI, which take
+/// [`Interval`]'s own rules.
+#[inline]
+fn proper(x: Interval) -> bool {
+    x.lo <= x.hi
+}
+
 /// Set semantics, as [`Interval`]: zero times anything is zero.
 #[inline]
 fn mul_down(a: f64, b: f64) -> f64 {
@@ -57,7 +64,7 @@ fn mul_up(a: f64, b: f64) -> f64 {
 impl Coarse {
     #[inline]
     fn add(a: Interval, b: Interval) -> Interval {
-        if !(a.lo <= a.hi && b.lo <= b.hi) {
+        if !(proper(a) && proper(b)) {
             return a + b;
         }
         Interval {
@@ -68,7 +75,7 @@ impl Coarse {
 
     #[inline]
     fn mul(a: Interval, b: Interval) -> Interval {
-        if !(a.lo <= a.hi && b.lo <= b.hi) {
+        if !(proper(a) && proper(b)) {
             return a * b;
         }
         // The four corner products bound the product whatever the signs.
@@ -85,7 +92,7 @@ impl Coarse {
 
     #[inline]
     fn square(a: Interval) -> Interval {
-        if !(a.lo <= a.hi) {
+        if !proper(a) {
             return a.powi(2);
         }
         let (small, big) = a.magnitudes();
@@ -97,7 +104,7 @@ impl Coarse {
 
     #[inline]
     fn sqrt(a: Interval) -> Interval {
-        if !(a.lo <= a.hi) || a.hi < 0.0 {
+        if !proper(a) || a.hi < 0.0 {
             return a.sqrt();
         }
         let (lo, hi) = (a.lo.max(0.0), a.hi);

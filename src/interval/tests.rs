@@ -272,7 +272,7 @@ proptest! {
 /// each end (an infinite end of `tight` stays as it is, or comes in from
 /// an overflow only as far as `f64::MAX`).
 fn coarsens(coarse: Interval, tight: Interval) -> bool {
-    if !(tight.lo <= tight.hi) {
+    if tight.is_empty() || tight.is_nai() {
         return coarse == tight || (coarse.is_nai() && tight.is_nai());
     }
     let near = |a: f64, b: f64| a == b || a.next_up() == b || a.next_down() == b;

@@ -33,7 +33,10 @@ pub mod prepared;
 pub mod renderer;
 pub mod roots;
 pub mod rules;
+mod sampler;
+pub mod tiles;
 pub mod volume;
+mod walk;
 
 pub use builds::BuildProgress;
 pub use camera::{Frame, Ray, Region, View};
@@ -45,6 +48,6 @@ pub use renderer::Renderer;
 pub use roots::{refine, sign_change};
 pub use rules::{
     distance_to_boundary, highlight, shade, slab_range, FieldEvaluator, Picture, RenderStats,
-    Slabs, BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE, ROOT_TOLERANCE_RELATIVE,
+    Slabs, TileStats, BOUNDARY_PIXELS, INTERVAL_GUARD, ROOT_TOLERANCE, ROOT_TOLERANCE_RELATIVE,
     SILHOUETTE_COS,
 };

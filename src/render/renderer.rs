@@ -25,6 +25,7 @@ use super::field::CompiledField;
 use super::overrides::{Overrides, TreeScope};
 use super::prepared::{Prepared, PreparedSurface};
 use super::rules::{Picture, RenderStats};
+use super::tiles;
 
 /// The slices' thickness, relative to the distances involved: f32 rays on
 /// the GPU stray from their hyperplane by about 2^-23 of those.
@@ -281,8 +282,27 @@ impl Renderer {
         &self.prepared.surfaces
     }
 
+    /// The live screen-space tiles of each surface for the next render
+    /// ([`tiles::live_tiles`]: with `search`, as the CPU renders them).
+    pub fn live_tiles(&self, search: bool) -> Vec<tiles::LiveTile> {
+        let fields: Vec<_> = (self.fields.compiled.iter())
+            .map(|field| (field.value_tape(), self.params.as_slice()))
+            .collect();
+        tiles::live_tiles(&self.prepared, &fields, search)
+    }
+
     /// Renders on the CPU; `progress` is called once per finished row.
     pub fn render_cpu(&self, progress: &(dyn Fn() + Sync)) -> (Picture, RenderStats) {
+        self.render_cpu_by(cpu::Culling::default(), progress)
+    }
+
+    /// [`Renderer::render_cpu`] with the given culling, which never
+    /// changes the picture (benches/tiles.rs measures one against the other).
+    pub fn render_cpu_by(
+        &self,
+        culling: cpu::Culling,
+        progress: &(dyn Fn() + Sync),
+    ) -> (Picture, RenderStats) {
         let stop = || self.stopped();
         cpu::render(
             &self.prepared,
@@ -293,6 +313,7 @@ impl Renderer {
                     .map(|f| f.point_evaluator(&self.params))
                     .collect()
             },
+            culling,
             progress,
             &stop,
         )

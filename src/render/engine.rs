@@ -49,7 +49,7 @@ use super::builds::{BuildProgress, Builds, Built, Job};
 use super::camera::View;
 pub use super::error::EngineError;
 use super::error::GpuError;
-use super::gpu::{Gpu, GpuRenderer};
+use super::gpu::GpuRenderer;
 use super::overrides::Overrides;
 use super::renderer::Renderer;
 use super::rules::{expose, Picture, RenderStats};
@@ -101,6 +101,7 @@ pub enum Active {
 impl std::fmt::Display for Active {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            Active::Cpu { threads: 1 } => write!(f, "CPU: 1 thread"),
             Active::Cpu { threads } => write!(f, "CPU: {threads} threads"),
             Active::Gpu { adapter } => write!(f, "GPU: {adapter}"),
         }
@@ -203,15 +204,13 @@ impl Engine {
         let mut notes = Vec::new();
         let gpu = match backend {
             Backend::Cpu => None,
-            Backend::Gpu | Backend::Auto => {
-                match Gpu::new().and_then(|gpu| GpuRenderer::new(gpu, scene)) {
-                    Ok(gpu) => Some(gpu),
-                    Err(error) => {
-                        notes.push(fall_back(error, backend)?);
-                        None
-                    }
+            Backend::Gpu | Backend::Auto => match start_gpu(scene) {
+                Ok(gpu) => Some(gpu),
+                Err(error) => {
+                    notes.push(fall_back(error, backend)?);
+                    None
                 }
-            }
+            },
         };
         Ok(Engine {
             backend,
@@ -226,6 +225,19 @@ impl Engine {
         })
     }
 
+    /// Renders on `gpu` from now on, falling back to the CPU as `auto`
+    /// does: how the browser, which opens its GPU asynchronously, starts it.
+    pub fn use_gpu(&mut self, gpu: GpuRenderer) {
+        self.backend = Backend::Auto;
+        self.gpu = Some(gpu);
+    }
+
+    /// Takes the GPU pipeline away (its device serves the next scene);
+    /// the engine renders on the CPU from then on.
+    pub fn take_gpu(&mut self) -> Option<GpuRenderer> {
+        self.gpu.take()
+    }
+
     /// Renders the installed trees from `camera` at `width` x `height`,
     /// rebuilding nothing. With `auto`, a GPU failure leaves the GPU for
     /// good: a note, then this and every later render on the CPU.
@@ -236,9 +248,24 @@ impl Engine {
         height: u32,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<Picture, EngineError> {
+        pollster::block_on(self.render_async(camera, width, height, progress))
+    }
+
+    /// [`Engine::render`], resolving when the picture is done: the form
+    /// for the browser, where the GPU's waits are the browser's.
+    pub async fn render_async(
+        &mut self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<Picture, EngineError> {
         let settings = self.renderer.prepared().settings;
         let mut picture = match settings.view {
-            ViewMode::Slice => self.cast(View::new(camera, width, height), progress)?,
+            ViewMode::Slice => {
+                self.cast(View::new(camera, width, height), progress)
+                    .await?
+            }
             ViewMode::Volume => {
                 let start = Instant::now();
                 let prepared = self.renderer.prepared();
@@ -247,7 +274,7 @@ impl Engine {
                     background: prepared.look.background,
                     depth_cue: prepared.settings.depth_cue,
                 };
-                let retina = self.retina(camera, progress)?;
+                let retina = self.retina_async(camera, progress).await?;
                 let picture = volume::composite(retina, &showing, width, height);
                 self.render_time = start.elapsed();
                 picture
@@ -265,13 +292,21 @@ impl Engine {
         view: View,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<Picture, EngineError> {
-        self.cast(view, progress)
+        pollster::block_on(self.cast(view, progress))
     }
 
     /// The retina that `camera` sees at the settings' side, cast unless
     /// the last one cast is still right: an orbit, an opacity or a new
     /// picture size only composites it again.
     pub fn retina(
+        &mut self,
+        camera: &Camera,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<&Retina, EngineError> {
+        pollster::block_on(self.retina_async(camera, progress))
+    }
+
+    async fn retina_async(
         &mut self,
         camera: &Camera,
         progress: &(dyn Fn(Progress) + Sync),
@@ -283,20 +318,20 @@ impl Engine {
         if self.retina.as_ref().map(|(cast, _)| cast) != Some(&key) {
             // The old retina goes first: two at once could double the memory.
             self.retina = None;
-            let voxels = self.cast(key.view, progress)?;
+            let voxels = self.cast(key.view, progress).await?;
             self.retina = Some((key, Retina::new(side, voxels)));
         }
         Ok(&self.retina.as_ref().expect("cast above").1)
     }
 
     /// Casts `view`'s rays, a picture or a retina, with the backend rules.
-    fn cast(
+    async fn cast(
         &mut self,
         view: View,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<Picture, EngineError> {
         self.renderer.set_rays(view);
-        match self.render_on_gpu(progress) {
+        match self.render_on_gpu(progress).await {
             Some(Ok(picture)) => Ok(picture),
             Some(Err(error)) => {
                 self.notes.push(fall_back(error, self.backend)?);
@@ -314,7 +349,7 @@ impl Engine {
         self.renderer.set_stop(stop);
     }
 
-    fn render_on_gpu(
+    async fn render_on_gpu(
         &mut self,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Option<Result<Picture, GpuError>> {
@@ -322,14 +357,16 @@ impl Engine {
         let start = Instant::now();
         let total = gpu.tile_count(&self.renderer);
         let done = Cell::new(0);
-        let picture = gpu.render(&self.renderer, &|| {
-            done.set(done.get() + 1);
-            progress(Progress {
-                done: done.get(),
-                total,
-                unit: Unit::Tiles,
-            });
-        });
+        let picture = gpu
+            .render_async(&self.renderer, &|| {
+                done.set(done.get() + 1);
+                progress(Progress {
+                    done: done.get(),
+                    total,
+                    unit: Unit::Tiles,
+                });
+            })
+            .await;
         self.render_time = start.elapsed();
         self.cpu_stats = None;
         Some(picture)
@@ -427,6 +464,26 @@ impl Engine {
         }
         self.build_in_background();
         Ok(())
+    }
+
+    /// [`Engine::set_overrides`], building trees of a new depth on this
+    /// thread, not in the background (the browser's worker has no build
+    /// thread). On an error the overrides, trees and params stay as they
+    /// were.
+    pub fn set_overrides_blocking(&mut self, overrides: Overrides) -> Result<(), EngineError> {
+        overrides.check()?;
+        let old = *self.renderer.overrides();
+        if overrides == old {
+            return Ok(());
+        }
+        self.builds.cancel();
+        self.renderer.set_overrides(overrides);
+        // The same params: only the trees not of the new depth are built.
+        let params = self.renderer.params().to_vec();
+        self.renderer.set_params(params).map_err(|error| {
+            self.renderer.set_overrides(old);
+            EngineError::Tree(error)
+        })
     }
 
     /// The overrides in force.
@@ -531,4 +588,18 @@ impl Engine {
             self.builds.cancel();
         }
     }
+}
+
+/// The GPU pipeline for `scene` on the adapter wgpu prefers.
+#[cfg(not(target_arch = "wasm32"))]
+fn start_gpu(scene: &Scene) -> Result<GpuRenderer, GpuError> {
+    super::gpu::Gpu::new().and_then(|gpu| GpuRenderer::new(gpu, scene))
+}
+
+/// The browser opens its GPU only asynchronously: there the page starts
+/// it (`Gpu::open_browser`, then [`Engine::use_gpu`]), and a blocking
+/// start finds none.
+#[cfg(target_arch = "wasm32")]
+fn start_gpu(_scene: &Scene) -> Result<GpuRenderer, GpuError> {
+    Err(GpuError::NoAdapter)
 }

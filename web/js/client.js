@@ -12,9 +12,12 @@ export const DEFAULT_BUDGET_SECONDS = 60;
 export class Stopped extends Error {}
 
 export class Client {
-  constructor(wasm, budget) {
+  // `options.bufferCap` caps the GPU's storage buffers (tests);
+  // `options.onProgress(what)` hears a call's progress ("compiling shader").
+  constructor(wasm, budget, options = {}) {
     this.wasm = wasm;
     this.budget = budget;
+    this.options = options;
     this.url = URL.createObjectURL(new Blob([workerSource], { type: 'text/javascript' }));
     this.next = 1;
     this.pending = new Map();
@@ -22,17 +25,20 @@ export class Client {
     this.examples = [];
   }
 
-  // Starts the worker and gives it the wasm; resolves with the examples.
+  // Starts the worker, gives it the wasm and opens the GPU there;
+  // resolves with { examples, maxSceneBytes, gpu } (gpu: { backend,
+  // adapter } or { backend: 'cpu', reason }).
   async start() {
     this.worker = new Worker(this.url);
     this.worker.onmessage = (event) => this.answer(event.data);
     this.worker.onerror = (event) => this.failAll(`the worker failed: ${event.message}`);
-    const { examples } = await this.post('init', { wasm: this.wasm.slice(0) });
-    this.examples = examples;
+    const started = await this.post('init', { wasm: this.wasm.slice(0), bufferCap: this.options.bufferCap });
+    this.examples = started.examples;
+    this.started = started;
     if (this.lastScene !== null) {
       await this.post('setScene', { text: this.lastScene, keepView: false });
     }
-    return examples;
+    return started;
   }
 
   // A call, after the restart under way, if any.
@@ -50,7 +56,11 @@ export class Client {
     });
   }
 
-  answer({ id, result, error, trap }) {
+  answer({ id, result, error, trap, progress }) {
+    if (progress !== undefined) {
+      if (this.options.onProgress) this.options.onProgress(progress);
+      return;
+    }
     const call = this.pending.get(id);
     if (!call) return;
     this.pending.delete(id);

@@ -29,6 +29,9 @@ const shown = {
   view: 'slice',
   backend: 'cpu',
   adapter: null,
+  // The backend as the status line names it, and whether a shader compiles.
+  label: '',
+  compiling: false,
   frameMs: null,
   width: 0,
   height: 0,
@@ -102,6 +105,7 @@ async function setScene(text, keepView) {
   } catch (error) {
     checked = { ok: false, diagnostics: [], error: String(error.message || error) };
   }
+  shown.compiling = false;
   showChecked(checked);
   if (checked.ok) {
     shown.sceneText = text;
@@ -121,15 +125,23 @@ function edited(text) {
 
 async function refreshStatus() {
   const status = await client.call('status');
+  showBackend(status);
   shown.view = status.view;
   shown.width = status.width;
   shown.height = status.height;
   shown.params = status.params;
-  shown.adapter = status.backend;
-  for (const note of status.notes) say(note);
   ui.canvas.width = status.width;
   ui.canvas.height = status.height;
   showParams();
+}
+
+// The backend that drew, and the notes the wasm made (a fallback, a
+// shallower tree, a lost device).
+function showBackend(status) {
+  shown.backend = status.backend;
+  shown.adapter = status.backend === 'gpu' ? status.adapter || client.started.gpu.adapter : null;
+  shown.label = status.backend === 'gpu' ? `WebGPU: ${shown.adapter}` : status.label;
+  for (const note of status.notes) say(note);
 }
 
 let secondsPerPixel = 0;
@@ -153,6 +165,7 @@ async function draw({ full }) {
       let [width, height] = [shown.width, shown.height];
       if (interacting) [width, height] = previewSize(width, height);
       const frame = await client.call('render', { width, height });
+      showBackend(frame.status);
       secondsPerPixel = frame.ms / 1000 / (frame.width * frame.height);
       paint(frame);
       shown.frame = { width: frame.width, height: frame.height, preview: interacting, ms: frame.ms };
@@ -192,9 +205,19 @@ function paint({ rgba, width, height }) {
 }
 
 function showStatus() {
+  if (shown.compiling) {
+    ui.status.textContent = `${shown.label}: compiling shader…`;
+    return;
+  }
   const ms = shown.frameMs === null ? '' : `, ${shown.frameMs.toFixed(0)} ms a frame`;
   const frame = shown.frame && shown.frame.preview ? ` (preview ${shown.frame.width}x${shown.frame.height})` : '';
-  ui.status.textContent = `${shown.adapter || ''}, ${shown.view} view${ms}${frame}`;
+  ui.status.textContent = `${shown.label}, ${shown.view} view${ms}${frame}`;
+}
+
+// The worker's word on a call under way: what it does, or null when done.
+function compiling(what) {
+  shown.compiling = Boolean(what);
+  showStatus();
 }
 
 // --- Input ------------------------------------------------------------------
@@ -318,6 +341,7 @@ function download(name, blob) {
 
 async function renderPng({ width, height } = {}) {
   const bytes = await client.call('png', { width: width || shown.width, height: height || shown.height });
+  showBackend(await client.call('status'));
   return bytes;
 }
 
@@ -420,7 +444,7 @@ async function firstScene() {
   const asked = linked(location);
   if (asked.scene) {
     try {
-      return { text: await decodeScene(asked.scene) };
+      return { text: await decodeScene(asked.scene, client.started.maxSceneBytes) };
     } catch (error) {
       say(`cannot open the link: ${error.message}`);
     }
@@ -433,12 +457,12 @@ async function main() {
   layout();
   const wasm = await loadWasm();
   window.__imp4_wasm = wasm;
-  client = new Client(wasm, budgetSeconds());
-  const examples = await client.start();
+  client = new Client(wasm, budgetSeconds(), { bufferCap: bufferCap(), onProgress: compiling });
+  const { examples, gpu } = await client.start();
   ui.examples.replaceChildren(...examples.map(([name]) => el('option', { value: name, textContent: name })));
   editor = makeEditor(ui.editorPane, '', edited);
   bindInput();
-  ui.note.textContent = await backendNote();
+  ui.note.textContent = backendNote(gpu);
   const first = await firstScene();
   if (first.example) {
     const opened = await openExample(first.example);
@@ -454,13 +478,19 @@ function budgetSeconds() {
   return asked >= 1 && asked <= 600 ? asked : DEFAULT_BUDGET_SECONDS;
 }
 
-// The page's one line on the backend: the CPU, in wasm, and why.
-async function backendNote() {
-  const cpu = 'drawing on the CPU, in WebAssembly';
-  if (!navigator.gpu) return `No WebGPU in this browser: ${cpu}.`;
-  const adapter = await navigator.gpu.requestAdapter().catch(() => null);
-  if (!adapter) return `No WebGPU adapter: ${cpu}.`;
-  return `WebGPU is here, but the page does not use it yet: ${cpu}.`;
+// `?max-buffer=BYTES`: the tests' cap on the GPU's storage buffers, below
+// the device's own limit, to reach it with small trees.
+function bufferCap() {
+  const asked = Number(new URLSearchParams(location.search).get('max-buffer'));
+  return Number.isInteger(asked) && asked > 0 ? asked : 0;
+}
+
+// The page's one line on the backend: WebGPU and its adapter, or the CPU
+// and why.
+function backendNote(gpu) {
+  if (gpu.backend === 'gpu') return `Drawing on WebGPU: ${gpu.adapter}.`;
+  const reason = gpu.reason.charAt(0).toUpperCase() + gpu.reason.slice(1);
+  return `${reason}: drawing on the CPU, in WebAssembly.`;
 }
 
 function picturePng(bytes) {
@@ -495,6 +525,9 @@ window.imp4 = {
     return {
       backend: shown.backend,
       adapter: shown.adapter,
+      compiling: shown.compiling,
+      note: ui.note.textContent,
+      message: ui.message.textContent,
       view: shown.view,
       frameMs: shown.frameMs,
       ok: shown.ok,
@@ -506,4 +539,11 @@ window.imp4 = {
   },
   standalone,
   budgetSeconds,
+  // Test hooks: not for embedding.
+  testing: {
+    async loseDevice() {
+      await ready;
+      await client.call('loseDevice');
+    },
+  },
 };

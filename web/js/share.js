@@ -1,9 +1,7 @@
 // Share links (docs/web.md): `#scene=` then the base64url, unpadded, of
 // the raw-deflated UTF-8 scene text (CompressionStream('deflate-raw')).
-// A link is untrusted: its text is inflated only up to MAX_SCENE_BYTES,
-// the checker's own limit on a scene file.
-
-export const MAX_SCENE_BYTES = 16 << 20;
+// A link is untrusted: its text is inflated only up to the checker's own
+// limit on a scene file (check::MAX_FILE_BYTES, which the wasm says).
 // Longer links are not practical to paste or send; the page offers the
 // page download instead.
 export const MAX_LINK_CHARS = 8000;
@@ -51,9 +49,9 @@ export async function encodeScene(text) {
   return base64url(deflated);
 }
 
-export async function decodeScene(encoded) {
+export async function decodeScene(encoded, maxBytes) {
   const input = new Blob([unbase64url(encoded)]).stream();
-  const bytes = await drain(input.pipeThrough(new DecompressionStream('deflate-raw')), MAX_SCENE_BYTES);
+  const bytes = await drain(input.pipeThrough(new DecompressionStream('deflate-raw')), maxBytes);
   return new TextDecoder('utf-8', { fatal: true }).decode(bytes);
 }
 

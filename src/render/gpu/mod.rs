@@ -28,7 +28,14 @@
 //!   it.
 //! - Every wait for the device has a limit, [`tile_timeout`] (60 s, or
 //!   `IMP4_GPU_TIMEOUT_MS`): a tile that takes longer is
-//!   [`GpuError::Timeout`], never a hang.
+//!   [`GpuError::Timeout`], never a hang. In the browser (wasm32, wgpu's
+//!   WebGPU backend) the waits are the browser's promises (web.rs), and
+//!   the page bounds a whole call by stopping its worker.
+//! - One code path for both: the device, the pipelines and the renders
+//!   are `async` ([`Gpu::open`], [`GpuRenderer::new_async`],
+//!   [`GpuRenderer::render_async`]); natively [`Gpu::new`],
+//!   [`GpuRenderer::new`] and [`GpuRenderer::render`] block on them, and
+//!   only the wait for a buffer map differs (`map_read`).
 //! - Memory stays flat over a render: one output and one readback buffer
 //!   of a tile each, reused by every tile, and each tile is read from the
 //!   mapped buffer straight into the [`Picture`]; no buffer, bind group or
@@ -36,10 +43,15 @@
 //!   (raycast.wgsl says why not uniform).
 
 mod layout;
+#[cfg(not(target_arch = "wasm32"))]
 mod sample;
 mod tiles;
+#[cfg(target_arch = "wasm32")]
+mod web;
 
+#[cfg(not(target_arch = "wasm32"))]
 pub use sample::Sample;
+
 pub use tiles::{
     tile_side, tile_timeout, RayWork, CELL_TEST_WORK, DEFAULT_TILE_TIMEOUT, LIGHT_WORK, TILE_SIDE,
     TILE_WORK_BUDGET,
@@ -64,6 +76,8 @@ use layout::StructBytes;
 
 /// Bytes per pixel of the output: a `vec4<f32>` of colour and depth.
 const PIXEL_BYTES: u64 = 16;
+/// Bytes per tree cell on the GPU: three `u32`s ([`append_cells`]).
+const CELL_BYTES: u64 = 12;
 
 pub use super::error::GpuError;
 
@@ -74,29 +88,59 @@ pub struct Gpu {
     info: wgpu::AdapterInfo,
     /// Errors the device raised outside an error scope, in order.
     uncaptured: Arc<Mutex<Vec<String>>>,
+    loss: DeviceLoss,
+}
+
+/// Why the device was lost (the browser may take it away), once it was.
+#[derive(Clone, Default)]
+pub struct DeviceLoss(Arc<Mutex<Option<String>>>);
+
+impl DeviceLoss {
+    /// The reason and the message, once the device is lost.
+    pub fn reason(&self) -> Option<String> {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
 }
 
 impl Gpu {
     /// Opens the adapter wgpu prefers (a discrete GPU over an integrated one
     /// over a software one; `WGPU_BACKEND` and `WGPU_ADAPTER_NAME` steer it).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn new() -> Result<Gpu, GpuError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            force_fallback_adapter: false,
-            compatible_surface: None,
-            ..Default::default()
-        }))
-        .map_err(|_| GpuError::NoAdapter)?;
+        pollster::block_on(Gpu::open())
+    }
+
+    /// [`Gpu::new`], resolving once the adapter and its device are up: in
+    /// the browser (wasm32), on `navigator.gpu` through wgpu's WebGPU
+    /// backend, where there is no blocking form. Requests the adapter's
+    /// largest limits: big trees need its largest storage buffers.
+    pub async fn open() -> Result<Gpu, GpuError> {
+        #[cfg(not(target_arch = "wasm32"))]
+        let instance = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        #[cfg(target_arch = "wasm32")]
+        let instance = wgpu::InstanceDescriptor {
+            backends: wgpu::Backends::BROWSER_WEBGPU,
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        };
+        let instance = wgpu::Instance::new(instance);
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: None,
+                ..Default::default()
+            })
+            .await
+            .map_err(|_| GpuError::NoAdapter)?;
         let info = adapter.get_info();
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("imp4"),
-            // Big trees need the adapter's largest storage buffers.
-            required_limits: adapter.limits(),
-            ..Default::default()
-        }))
-        .map_err(|e| GpuError::Device(e.to_string()))?;
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("imp4"),
+                required_limits: adapter.limits(),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError::Device(e.to_string()))?;
         let uncaptured = Arc::new(Mutex::new(Vec::new()));
         let sink = Arc::clone(&uncaptured);
         device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
@@ -104,12 +148,35 @@ impl Gpu {
                 .unwrap_or_else(|e| e.into_inner())
                 .push(error.to_string());
         }));
+        let loss = DeviceLoss::default();
+        let lost = Arc::clone(&loss.0);
+        device.set_device_lost_callback(move |reason, message| {
+            *lost.lock().unwrap_or_else(|e| e.into_inner()) =
+                Some(format!("{reason:?}: {message}"));
+        });
         Ok(Gpu {
             device,
             queue,
             info,
             uncaptured,
+            loss,
         })
+    }
+
+    /// Says when the device is lost.
+    pub fn loss(&self) -> DeviceLoss {
+        self.loss.clone()
+    }
+
+    /// The adapter's own name (what `navigator.gpu`'s adapter reports).
+    pub fn adapter_name(&self) -> &str {
+        &self.info.name
+    }
+
+    /// Destroys the device, as a browser does when it takes one away: how
+    /// the page's tests lose it.
+    pub fn destroy(&self) {
+        self.device.destroy();
     }
 
     /// The adapter's name, backend and kind, as `-v` reports it.
@@ -133,7 +200,7 @@ impl Gpu {
     /// Waits at most `limit` for `submission`, then hands each
     /// `vec4<f32>` of the first `bytes` of a mappable buffer to `each`, in
     /// order, straight from the mapped range.
-    fn read_vec4s(
+    async fn read_vec4s(
         &self,
         buffer: &wgpu::Buffer,
         bytes: u64,
@@ -141,8 +208,29 @@ impl Gpu {
         limit: Duration,
         mut each: impl FnMut([f32; 4]),
     ) -> Result<(), GpuError> {
-        let runtime = |e: &dyn std::fmt::Display| GpuError::Runtime(e.to_string());
         let slice = buffer.slice(..bytes);
+        self.map_read(&slice, submission, limit).await?;
+        {
+            let data = slice.get_mapped_range().map_err(|e| runtime(&e))?;
+            for v in data.chunks_exact(16) {
+                each(std::array::from_fn(|k| {
+                    f32::from_le_bytes(v[4 * k..4 * k + 4].try_into().expect("4 bytes"))
+                }));
+            }
+        }
+        buffer.unmap();
+        Ok(())
+    }
+
+    /// Maps `slice` for reading once `submission` is done, waiting at most
+    /// `limit` for the device (on the web, the browser maps it: web.rs).
+    #[cfg(not(target_arch = "wasm32"))]
+    async fn map_read(
+        &self,
+        slice: &wgpu::BufferSlice<'_>,
+        submission: wgpu::SubmissionIndex,
+        limit: Duration,
+    ) -> Result<(), GpuError> {
         let (sender, receiver) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |result| {
             // The receiver waits below; a failed send means it gave up.
@@ -162,33 +250,27 @@ impl Gpu {
         receiver
             .recv_timeout(limit)
             .map_err(|e| runtime(&e))?
-            .map_err(|e| runtime(&e))?;
-        {
-            let data = slice.get_mapped_range().map_err(|e| runtime(&e))?;
-            for v in data.chunks_exact(16) {
-                each(std::array::from_fn(|k| {
-                    f32::from_le_bytes(v[4 * k..4 * k + 4].try_into().expect("4 bytes"))
-                }));
-            }
-        }
-        buffer.unmap();
-        Ok(())
+            .map_err(|e| runtime(&e))
     }
 
     /// Runs `build` in a validation and out-of-memory error scope.
-    fn scoped<T>(&self, build: impl FnOnce(&wgpu::Device) -> T) -> Result<T, GpuError> {
+    async fn scoped<T>(&self, build: impl FnOnce(&wgpu::Device) -> T) -> Result<T, GpuError> {
         let memory = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let value = build(&self.device);
-        let errors = [
-            pollster::block_on(validation.pop()),
-            pollster::block_on(memory.pop()),
-        ];
+        // Popped innermost first; each pop takes effect when called.
+        let (validation, memory) = (validation.pop(), memory.pop());
+        let errors = [validation.await, memory.await];
         match errors.into_iter().flatten().next() {
             Some(error) => Err(GpuError::Runtime(error.to_string())),
             None => Ok(value),
         }
     }
+}
+
+/// A device's error as a [`GpuError::Runtime`].
+fn runtime(error: &dyn std::fmt::Display) -> GpuError {
+    GpuError::Runtime(error.to_string())
 }
 
 /// Times `-v` reports for the GPU backend.
@@ -233,7 +315,14 @@ pub struct GpuRenderer {
 
 impl GpuRenderer {
     /// Generates, validates and compiles the scene's shader on `gpu`.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn new(gpu: Gpu, scene: &Scene) -> Result<GpuRenderer, GpuError> {
+        pollster::block_on(GpuRenderer::new_async(gpu, scene))
+    }
+
+    /// [`GpuRenderer::new`], resolving once the device has compiled the
+    /// pipeline (on the web, the browser compiles it meanwhile).
+    pub async fn new_async(gpu: Gpu, scene: &Scene) -> Result<GpuRenderer, GpuError> {
         let start = Instant::now();
         let nodes = shader_nodes(scene);
         if nodes > MAX_SHADER_NODES {
@@ -244,22 +333,25 @@ impl GpuRenderer {
         let sampled_source = emit_sampled_wgsl(scene, &options);
         let (module, _) = validate(&source).map_err(GpuError::InvalidShader)?;
         validate(&sampled_source).map_err(GpuError::InvalidShader)?;
-        let (shader, sampled_shader, layout, pipeline_layout) = gpu.scoped(|device| {
-            let shader_of = |source: &str| {
-                device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("imp4 ray cast"),
-                    source: wgpu::ShaderSource::Wgsl(source.into()),
-                })
-            };
-            let (shader, sampled_shader) = (shader_of(&source), shader_of(&sampled_source));
-            let layout = bind_group_layout(device, &RAY_CAST_BINDINGS);
-            let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("imp4 ray cast"),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-            (shader, sampled_shader, layout, pipeline_layout)
-        })?;
+        let (shader, sampled_shader, layout, pipeline_layout) = gpu
+            .scoped(|device| {
+                let shader_of = |source: &str| {
+                    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                        label: Some("imp4 ray cast"),
+                        source: wgpu::ShaderSource::Wgsl(source.into()),
+                    })
+                };
+                let (shader, sampled_shader) = (shader_of(&source), shader_of(&sampled_source));
+                let layout = bind_group_layout(device, &RAY_CAST_BINDINGS);
+                let pipeline_layout =
+                    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                        label: Some("imp4 ray cast"),
+                        bind_group_layouts: &[Some(&layout)],
+                        immediate_size: 0,
+                    });
+                (shader, sampled_shader, layout, pipeline_layout)
+            })
+            .await?;
         let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
             gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -318,7 +410,7 @@ impl GpuRenderer {
             gpu,
         };
         // The scene's own mode now; the other when a frame asks for it.
-        renderer.make_pipeline(scene.render.roots)?;
+        renderer.make_pipeline(scene.render.roots).await?;
         renderer.gpu.take_uncaptured()?;
         Ok(renderer)
     }
@@ -337,16 +429,33 @@ impl GpuRenderer {
         self.gpu.adapter()
     }
 
+    /// The device it renders on.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
     /// Renders the renderer's current view, params and trees.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn render(
         &mut self,
         renderer: &Renderer,
         progress: &dyn Fn(),
     ) -> Result<Picture, GpuError> {
-        let slot = self.make_pipeline(renderer.prepared().settings.roots)?;
+        pollster::block_on(self.render_async(renderer, progress))
+    }
+
+    /// [`GpuRenderer::render`], resolving once the last tile is read back.
+    pub async fn render_async(
+        &mut self,
+        renderer: &Renderer,
+        progress: &dyn Fn(),
+    ) -> Result<Picture, GpuError> {
+        let slot = self
+            .make_pipeline(renderer.prepared().settings.roots)
+            .await?;
         let start = Instant::now();
         if self.uploaded != Some(renderer.tree_generation()) {
-            self.upload_trees(renderer)?;
+            self.upload_trees(renderer).await?;
         }
         self.write_frame(renderer);
         self.write_look(renderer);
@@ -366,7 +475,7 @@ impl GpuRenderer {
                     place: (tile_x, tile_y),
                     size,
                 };
-                self.cast_tile(pipeline, &mut picture, tile, limit)?;
+                self.cast_tile(pipeline, &mut picture, tile, limit).await?;
                 progress();
             }
         }
@@ -376,7 +485,7 @@ impl GpuRenderer {
 
     /// Makes the pipeline of root mode `roots` if it is not made yet (its
     /// time counts as pipeline time), and says where it is in `pipelines`.
-    fn make_pipeline(&mut self, roots: Roots) -> Result<usize, GpuError> {
+    async fn make_pipeline(&mut self, roots: Roots) -> Result<usize, GpuError> {
         let slot = usize::from(roots == Roots::Certified);
         if self.pipelines[slot].is_some() {
             return Ok(slot);
@@ -384,19 +493,22 @@ impl GpuRenderer {
         let start = Instant::now();
         let constants = [(CERTIFIED_OVERRIDE, slot as f64)];
         let module = [&self.sampled_shader, &self.shader][slot];
-        let pipeline = self.gpu.scoped(|device| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("imp4 ray cast"),
-                layout: Some(&self.pipeline_layout),
-                module,
-                entry_point: Some(ENTRY_POINT),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &constants,
-                    ..Default::default()
-                },
-                cache: None,
+        let pipeline = self
+            .gpu
+            .scoped(|device| {
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("imp4 ray cast"),
+                    layout: Some(&self.pipeline_layout),
+                    module,
+                    entry_point: Some(ENTRY_POINT),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                })
             })
-        })?;
+            .await?;
         self.pipelines[slot] = Some(pipeline);
         self.times.pipeline += start.elapsed();
         Ok(slot)
@@ -419,8 +531,31 @@ impl GpuRenderer {
         u64::from(width.div_ceil(side)) * u64::from(height.div_ceil(side))
     }
 
+    /// The bytes `renderer`'s trees take on the GPU.
+    pub fn tree_bytes(renderer: &Renderer) -> u64 {
+        let cells: usize = renderer.surfaces().iter().map(|s| s.tree.cells.len()).sum();
+        CELL_BYTES * cells as u64
+    }
+
+    /// The most bytes one storage buffer binding of the device holds
+    /// (WebGPU's `maxStorageBufferBindingSize`, as the adapter allows it).
+    pub fn buffer_limit(&self) -> u64 {
+        self.gpu.device.limits().max_storage_buffer_binding_size
+    }
+
+    /// [`GpuError::TreeTooLarge`] when `renderer`'s trees need more bytes
+    /// than one storage buffer binding of the device holds.
+    pub fn check_tree_size(&self, renderer: &Renderer) -> Result<(), GpuError> {
+        let (bytes, limit) = (GpuRenderer::tree_bytes(renderer), self.buffer_limit());
+        if bytes > limit {
+            return Err(GpuError::TreeTooLarge { bytes, limit });
+        }
+        Ok(())
+    }
+
     /// Uploads every surface's tree and the params the trees were built for.
-    fn upload_trees(&mut self, renderer: &Renderer) -> Result<(), GpuError> {
+    async fn upload_trees(&mut self, renderer: &Renderer) -> Result<(), GpuError> {
+        self.check_tree_size(renderer)?;
         let mut cells: Vec<u32> = Vec::new();
         self.roots.clear();
         for surface in renderer.surfaces() {
@@ -429,26 +564,22 @@ impl GpuRenderer {
             self.roots.push((root, surface.tree.depth));
         }
         let bytes: Vec<u8> = cells.iter().flat_map(|c| c.to_le_bytes()).collect();
-        let limit = self.gpu.device.limits().max_storage_buffer_binding_size;
-        if bytes.len() as u64 > limit {
-            return Err(GpuError::TreeTooLarge {
-                bytes: bytes.len() as u64,
-                limit,
-            });
-        }
         let fits = self
             .cells
             .as_ref()
             .is_some_and(|buffer| buffer.size() >= bytes.len() as u64);
         if !fits {
-            let buffer = self.gpu.scoped(|device| {
-                device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("cells"),
-                    size: bytes.len() as u64,
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
+            let buffer = self
+                .gpu
+                .scoped(|device| {
+                    device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("cells"),
+                        size: bytes.len() as u64,
+                        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    })
                 })
-            })?;
+                .await?;
             self.cells = Some(buffer);
             self.bind_group = None;
         }
@@ -473,13 +604,16 @@ impl GpuRenderer {
                 resource: buffer.as_entire_binding(),
             })
             .collect();
-            let bind_group = self.gpu.scoped(|device| {
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("imp4 ray cast"),
-                    layout: &self.layout,
-                    entries: &entries,
+            let bind_group = self
+                .gpu
+                .scoped(|device| {
+                    device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("imp4 ray cast"),
+                        layout: &self.layout,
+                        entries: &entries,
+                    })
                 })
-            })?;
+                .await?;
             self.bind_group = Some(bind_group);
         }
         self.uploaded = Some(renderer.tree_generation());
@@ -562,7 +696,7 @@ impl GpuRenderer {
 
     /// Casts one tile with `pipeline` and reads its pixels back into
     /// `picture`, waiting at most `limit` for the device.
-    fn cast_tile(
+    async fn cast_tile(
         &self,
         pipeline: &wgpu::ComputePipeline,
         picture: &mut Picture,
@@ -615,6 +749,7 @@ impl GpuRenderer {
                 };
                 k += 1;
             })
+            .await
     }
 }
 

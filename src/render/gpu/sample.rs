@@ -121,7 +121,7 @@ impl GpuRenderer {
             )])
             .collect();
 
-        let (pipeline, readback, submission) = gpu.scoped(|device| {
+        let (pipeline, readback, submission) = pollster::block_on(gpu.scoped(|device| {
             let upload = |label: &str, bytes: &[u8]| {
                 let buffer = device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
@@ -191,12 +191,16 @@ impl GpuRenderer {
             encoder.copy_buffer_to_buffer(&buffers[4], 0, &readback, 0, value_bytes);
             let submission = gpu.queue.submit([encoder.finish()]);
             (pipeline, readback, submission)
-        })?;
+        }))?;
         drop(pipeline);
         let mut values = Vec::new();
-        gpu.read_vec4s(&readback, value_bytes, submission, tile_timeout(), |v| {
-            values.push(v)
-        })?;
+        pollster::block_on(gpu.read_vec4s(
+            &readback,
+            value_bytes,
+            submission,
+            tile_timeout(),
+            |v| values.push(v),
+        ))?;
         values.truncate(per_item * count);
         Ok(values)
     }

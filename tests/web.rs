@@ -11,7 +11,13 @@
 //!   draw the same picture;
 //! - a drag on `#picture` shows reduced previews and turns the view;
 //! - a render past the page's budget (`?budget=2`) stops, says so, and
-//!   the page goes on with its scene;
+//!   a fresh worker goes on with the scene, on the same backend;
+//! - without `--enable-unsafe-webgpu` all of that on the CPU fallback,
+//!   which says why in one line; with it (SwiftShader), every example
+//!   draws on WebGPU through `?example=` and `setScene`, `render()`
+//!   matches imp4c on the same pictures, "compiling shader" shows while
+//!   the pipeline compiles, previews show while dragging, a lost device
+//!   is replaced, and trees past a storage buffer's limit draw shallower;
 //! - Tint (Chromium's WGSL compiler, on SwiftShader) accepts both WGSL
 //!   modules of every example, the certified one included.
 //!
@@ -101,6 +107,58 @@ fn fraction_within(a: &Screenshot, b: &Screenshot) -> f64 {
 
 fn png(value: &Value) -> Screenshot {
     read_png(Path::new(value.as_str().expect("a PNG path")))
+}
+
+/// imp4c's picture of `name` from the test's folder.
+fn reference(out: &Path, name: &str) -> Screenshot {
+    read_png(&out.join(format!("imp4c-{}.png", name.replace('/', "-"))))
+}
+
+/// `picture` is imp4c's `name` by the GPU parity tests' rule.
+fn assert_matches_imp4c(out: &Path, name: &str, picture: &Value, what: &str) {
+    let within = fraction_within(&png(picture), &reference(out, name));
+    assert!(
+        within >= 0.99,
+        "{what} {name}: only {:.2}% of pixels within 2/255 of imp4c's",
+        100.0 * within
+    );
+}
+
+/// A drag's frames hold a reduced preview, and the drag settles on a full
+/// frame of another picture.
+fn assert_dragged(drag: &Value) {
+    let frames = drag["frames"].as_array().unwrap();
+    assert!(
+        frames.iter().any(|f| f["preview"] == true
+            && f["width"].as_u64() < drag["settled"]["frame"]["width"].as_u64()),
+        "no reduced preview while dragging: {drag}"
+    );
+    assert_eq!(drag["settled"]["frame"]["preview"], false, "{drag}");
+    let turned = fraction_within(&png(&drag["before"]), &png(&drag["after"]));
+    assert!(
+        turned < 0.9,
+        "the drag did not change the picture ({turned})"
+    );
+}
+
+/// A render past `?budget=2` stopped, the page said so, and a fresh
+/// worker drew the same picture on `backend`.
+fn assert_restarted(budget: &Value, backend: &str) {
+    assert_eq!(budget["stopped"], "stopped after 2 s", "{budget}");
+    assert!(
+        budget["message"]
+            .as_str()
+            .unwrap()
+            .contains("stopped after 2 s"),
+        "{budget}"
+    );
+    assert!(
+        fraction_within(&png(&budget["before"]), &png(&budget["after"])) >= 0.99,
+        "the page did not go on with its scene after the stop: {budget}"
+    );
+    assert_eq!(budget["stateBefore"]["backend"], backend, "{budget}");
+    assert_eq!(budget["stateAfter"]["backend"], backend, "{budget}");
+    assert_eq!(budget["errors"], json!([]), "{budget}");
 }
 
 #[test]
@@ -196,19 +254,24 @@ fn the_playground_in_chromium() {
         );
         assert_eq!(seen["viaSetScene"]["ok"], true, "setScene({name}): {seen}");
         assert_eq!(seen["errors"], json!([]), "{name}: page errors");
+        assert_eq!(
+            seen["viaQuery"]["backend"], "cpu",
+            "?example={name}: {seen}"
+        );
     }
 
     for &(name, _, _) in COMPARED {
         let seen = &results["renders"][name];
         assert_eq!(seen["ok"], true, "{name}: {seen}");
-        let reference = read_png(&out.join(format!("imp4c-{}.png", name.replace('/', "-"))));
-        let within = fraction_within(&png(&seen["png"]), &reference);
-        assert!(
-            within >= 0.99,
-            "{name}: only {:.2}% of pixels within 2/255 of imp4c's",
-            100.0 * within
-        );
+        assert_matches_imp4c(&out, name, &seen["png"], "the CPU fallback's");
     }
+    let cpu = &results["cpuState"];
+    assert_eq!(cpu["backend"], "cpu", "{cpu}");
+    assert_eq!(cpu["adapter"], Value::Null, "{cpu}");
+    assert_eq!(
+        cpu["note"], "No WebGPU adapter: drawing on the CPU, in WebAssembly.",
+        "the page does not say why it draws on the CPU: {cpu}"
+    );
 
     let broken_seen = &results["broken"];
     assert_eq!(broken_seen["good"]["ok"], true, "{broken_seen}");
@@ -234,33 +297,8 @@ fn the_playground_in_chromium() {
     assert_eq!(broken_seen["fixed"]["ok"], true);
     assert_eq!(broken_seen["fixedState"]["ok"], true);
 
-    let drag = &results["drag"];
-    let frames = drag["frames"].as_array().unwrap();
-    assert!(
-        frames.iter().any(|f| f["preview"] == true
-            && f["width"].as_u64() < drag["settled"]["frame"]["width"].as_u64()),
-        "no reduced preview while dragging: {drag}"
-    );
-    assert_eq!(drag["settled"]["frame"]["preview"], false, "{drag}");
-    let turned = fraction_within(&png(&drag["before"]), &png(&drag["after"]));
-    assert!(
-        turned < 0.9,
-        "the drag did not change the picture ({turned})"
-    );
-
-    let budget = &results["budget"];
-    assert_eq!(budget["stopped"], "stopped after 2 s", "{budget}");
-    assert!(
-        budget["message"]
-            .as_str()
-            .unwrap()
-            .contains("stopped after 2 s"),
-        "{budget}"
-    );
-    assert!(
-        fraction_within(&png(&budget["before"]), &png(&budget["after"])) >= 0.99,
-        "the page did not go on with its scene after the stop: {budget}"
-    );
+    assert_dragged(&results["drag"]);
+    assert_restarted(&results["budget"], "cpu");
 
     let share = &results["share"];
     assert!(
@@ -278,6 +316,11 @@ fn the_playground_in_chromium() {
         "the self-contained page drew another picture: {standalone}"
     );
 
+    let tint_skipped = results["tint"][&shaders[0]]["skipped"].as_str();
+    if tint_skipped.is_none() {
+        the_gpu_backend(&results["gpu"], &names, &out);
+    }
+
     for shader in &shaders {
         let tint = &results["tint"][shader];
         if let Some(reason) = tint["skipped"].as_str() {
@@ -290,4 +333,91 @@ fn the_playground_in_chromium() {
         }
         assert_eq!(tint["errors"], json!([]), "Tint rejects {shader}");
     }
+}
+
+/// What the page did on WebGPU (SwiftShader), where Chromium has an adapter.
+fn the_gpu_backend(gpu: &Value, names: &[String], out: &Path) {
+    let on_gpu = |state: &Value, what: &str| {
+        assert_eq!(
+            state["backend"], "gpu",
+            "{what} did not draw on WebGPU: {state}"
+        );
+        assert!(
+            state["adapter"].as_str().is_some_and(|a| !a.is_empty()),
+            "{what}: no adapter name: {state}"
+        );
+        assert!(
+            state["frame"]["width"].as_u64() > Some(0),
+            "{what} drew nothing: {state}"
+        );
+    };
+    for name in names {
+        let seen = &gpu["examples"][name];
+        on_gpu(&seen["viaQuery"], &format!("?example={name}"));
+        assert_eq!(seen["viaQuery"]["ok"], true, "?example={name}: {seen}");
+        assert_eq!(seen["errors"], json!([]), "{name}: page errors");
+        assert_eq!(seen["viaSetScene"]["ok"], true, "setScene({name}): {seen}");
+        on_gpu(&seen["afterSetScene"], &format!("setScene({name})"));
+    }
+    let note = gpu["examples"][&names[0]]["viaQuery"]["note"]
+        .as_str()
+        .unwrap();
+    assert!(note.starts_with("Drawing on WebGPU: "), "{note}");
+
+    for &(name, _, _) in COMPARED {
+        let seen = &gpu["renders"][name];
+        assert_eq!(seen["ok"], true, "{name}: {seen}");
+        on_gpu(&seen["state"], name);
+        assert_matches_imp4c(out, name, &seen["png"], "WebGPU's");
+    }
+
+    let compiling = &gpu["compiling"];
+    assert_eq!(compiling["ok"], true, "{compiling}");
+    assert!(
+        compiling["seen"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|text| text.as_str().unwrap().ends_with("compiling shader…")),
+        "the status line never said \"compiling shader\": {compiling}"
+    );
+    assert_eq!(compiling["flagged"], true, "{compiling}");
+    assert_eq!(compiling["after"], false, "{compiling}");
+
+    assert_dragged(&gpu["drag"]);
+    on_gpu(&gpu["drag"]["settled"], "the drag");
+
+    // A lost device: that picture is the CPU's, the next one a new device's.
+    let lost = &gpu["lost"];
+    assert_matches_imp4c(
+        out,
+        "hypersphere",
+        &lost["lost"],
+        "the picture as the device was lost,",
+    );
+    assert!(
+        lost["lostState"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("the GPU device was lost"),
+        "the page did not say the device was lost: {lost}"
+    );
+    on_gpu(&lost["recoveredState"], "after the device loss");
+    assert_matches_imp4c(out, "hypersphere", &lost["recovered"], "the new device's");
+
+    // Trees past a 64 KiB buffer: shallower, said so, the same picture.
+    let capped = &gpu["capped"];
+    on_gpu(&capped["state"], "?max-buffer=65536");
+    assert!(
+        capped["state"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("more than the GPU's 65536 for one buffer: drawing with trees of depth"),
+        "no note on the shallower trees: {capped}"
+    );
+    assert_eq!(capped["errors"], json!([]), "{capped}");
+    assert_matches_imp4c(out, "hypersphere", &capped["png"], "the shallower trees'");
+
+    assert_restarted(&gpu["budget"], "gpu");
+    assert_eq!(gpu["errors"], json!([]), "page errors on WebGPU");
 }

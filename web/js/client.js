@@ -32,11 +32,17 @@ export class Client {
     this.worker = new Worker(this.url);
     this.worker.onmessage = (event) => this.answer(event.data);
     this.worker.onerror = (event) => this.failAll(`the worker failed: ${event.message}`);
-    const started = await this.post('init', { wasm: this.wasm.slice(0), bufferCap: this.options.bufferCap });
+    // Starting, and drawing again the scene that drew before (on the GPU,
+    // compiling its shader again), may take longer than a short budget
+    // allows: at least the default one, or a slow machine would restart
+    // for ever.
+    const budget = Math.max(this.budget, DEFAULT_BUDGET_SECONDS);
+    const args = { wasm: this.wasm.slice(0), bufferCap: this.options.bufferCap };
+    const started = await this.post('init', args, budget);
     this.examples = started.examples;
     this.started = started;
     if (this.lastScene !== null) {
-      await this.post('setScene', { text: this.lastScene, keepView: false });
+      await this.post('setScene', { text: this.lastScene, keepView: false }, budget);
     }
     return started;
   }

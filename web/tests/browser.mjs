@@ -60,11 +60,60 @@ async function open(context, url) {
 
 const render = (page, size) => page.evaluate((s) => window.imp4.render(s), size);
 const state = (page) => page.evaluate(() => window.imp4.state());
+const setScene = (page, text) => page.evaluate((t) => window.imp4.setScene(t), text);
 const canvasPixels = (page) =>
   page.evaluate(() => {
     const canvas = document.getElementById('picture');
     return canvas.toDataURL('image/png');
   });
+
+// Drags on #picture in ten steps, recording imp4.state().frame after each:
+// the previews drawn meanwhile, then the settled full frame.
+async function dragPicture(page) {
+  const box = await page.locator('#picture').boundingBox();
+  const frames = [];
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  for (let i = 1; i <= 10; i++) {
+    await page.mouse.move(box.x + box.width / 2 + 8 * i, box.y + box.height / 2 + 3 * i);
+    await page.waitForTimeout(50);
+    frames.push((await state(page)).frame);
+  }
+  await page.mouse.up();
+  await page.waitForTimeout(300);
+  await page.waitForFunction(() => window.imp4.state().frame && !window.imp4.state().frame.preview);
+  return frames;
+}
+
+// The load time to the first picture, on the hypersphere.
+async function firstPicture(context) {
+  const { page, ms } = await open(context, `${site}?example=hypersphere`);
+  const seen = await state(page);
+  await page.close();
+  return { ms, frameMs: seen.frameMs, backend: seen.backend };
+}
+
+// A render past the budget (`?budget=2`) stops the worker; a fresh one
+// goes on with the last good scene, on the same backend.
+async function pastBudget(context, prefix) {
+  const bounded = await open(context, `${site}?example=hypersphere&budget=2`);
+  const before = savePng(`${prefix}budget-before.png`, await render(bounded.page, { width: 96, height: 72 }));
+  const stateBefore = await state(bounded.page);
+  const stopped = await bounded.page.evaluate(() =>
+    window.imp4.render({ width: 4096, height: 4096 }).then(() => 'drawn', (error) => String(error.message)),
+  );
+  const seen = {
+    stopped,
+    message: await bounded.page.evaluate(() => document.getElementById('message').textContent),
+    after: savePng(`${prefix}budget-after.png`, await render(bounded.page, { width: 96, height: 72 })),
+    before,
+    stateBefore,
+    stateAfter: await state(bounded.page),
+    errors: bounded.errors,
+  };
+  await bounded.page.close();
+  return seen;
+}
 
 // --- The CPU fallback: no --enable-unsafe-webgpu ------------------------------
 {
@@ -111,21 +160,9 @@ const canvasPixels = (page) =>
   // A drag on #picture, on the tiger: previews while it goes on, a new
   // picture after.
   await page.evaluate((t) => window.imp4.setScene(t), job.exampleTexts.tiger);
-  const box = await page.locator('#picture').boundingBox();
   const beforeDrag = savePng('drag-before.png', await render(page, { width: 96, height: 72 }));
-  const frames = [];
-  const dragStart = Date.now();
-  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
-  await page.mouse.down();
-  for (let i = 1; i <= 10; i++) {
-    await page.mouse.move(box.x + box.width / 2 + 8 * i, box.y + box.height / 2 + 3 * i);
-    await page.waitForTimeout(50);
-    frames.push((await state(page)).frame);
-  }
-  await page.mouse.up();
-  results.timings.dragMs = Date.now() - dragStart;
-  await page.waitForTimeout(300);
-  await page.waitForFunction(() => window.imp4.state().frame && !window.imp4.state().frame.preview);
+  const frames = await dragPicture(page);
+  results.timings.cpuDragFrames = frames;
   results.drag = {
     frames,
     before: beforeDrag,
@@ -145,18 +182,8 @@ const canvasPixels = (page) =>
   await shared.page.close();
 
   // A render past the budget stops, says so, and the page goes on.
-  const bounded = await open(context, `${site}?example=hypersphere&budget=2`);
-  const beforeStop = savePng('budget-before.png', await render(bounded.page, { width: 96, height: 72 }));
-  const stopped = await bounded.page.evaluate(() =>
-    window.imp4.render({ width: 4096, height: 4096 }).then(() => 'drawn', (error) => String(error.message)),
-  );
-  results.budget = {
-    stopped,
-    message: await bounded.page.evaluate(() => document.getElementById('message').textContent),
-    after: savePng('budget-after.png', await render(bounded.page, { width: 96, height: 72 })),
-    before: beforeStop,
-  };
-  await bounded.page.close();
+  results.budget = await pastBudget(context, '');
+  results.timings.cpuFirstPicture = await firstPicture(context);
 
   // The self-contained page, from file://, with the network off.
   const html = await page.evaluate(() => window.imp4.standalone());
@@ -175,23 +202,108 @@ const canvasPixels = (page) =>
 
   // A look: the page with the tiger.
   await page.evaluate((t) => window.imp4.setScene(t), job.exampleTexts.tiger);
-  results.timings.tigerFrameMs = (await state(page)).frameMs;
+  results.timings.cpuTigerFrameMs = (await state(page)).frameMs;
   await page.screenshot({ path: out('page-cpu.png') });
   results.cpuState = await state(page);
   results.pageErrors = errors;
   await browser.close();
 }
 
-// --- Tint: every WGSL module through createShaderModule ----------------------
+// --- WebGPU on SwiftShader: --enable-unsafe-webgpu ----------------------------
 {
   const browser = await launch(true);
-  const page = await browser.newPage();
-  // A page of the site only for a secure context, where navigator.gpu is.
-  await page.goto(site);
+  const context = await browser.newContext({ viewport: { width: 1400, height: 800 } });
+  const gpu = (results.gpu = { examples: {}, renders: {} });
+
+  // Every example through ?example=, each in its own page...
+  for (const name of job.examples) {
+    const { page, errors } = await open(context, `${site}?example=${encodeURIComponent(name)}`);
+    gpu.examples[name] = { viaQuery: await state(page), errors };
+    await page.close();
+  }
+  // ...and through setScene, one after another in one page, which also
+  // hands the device from scene to scene.
+  const { page, errors } = await open(context, `${site}?example=tiger`);
+  for (const name of job.examples) {
+    const viaSetScene = await setScene(page, job.exampleTexts[name]);
+    gpu.examples[name].viaSetScene = viaSetScene;
+    gpu.examples[name].afterSetScene = await state(page);
+  }
+
+  // Pictures against imp4c.
+  for (const picture of job.compare) {
+    const set = await setScene(page, picture.text);
+    const dataUrl = await render(page, { width: picture.width, height: picture.height });
+    gpu.renders[picture.name] = {
+      ok: set.ok,
+      png: savePng(`gpu-${picture.name.replace(/\//g, '-')}.png`, dataUrl),
+      state: await state(page),
+    };
+  }
+
+  // "compiling shader" shows while the pipeline compiles.
+  gpu.compiling = await page.evaluate(async (text) => {
+    const status = document.getElementById('status');
+    const seen = [];
+    const observer = new MutationObserver(() => seen.push(status.textContent));
+    observer.observe(status, { childList: true, characterData: true, subtree: true });
+    let flagged = false;
+    const timer = setInterval(() => {
+      flagged = flagged || window.imp4.state().compiling;
+    }, 5);
+    const set = await window.imp4.setScene(text);
+    clearInterval(timer);
+    observer.disconnect();
+    return { ok: set.ok, seen, flagged, after: window.imp4.state().compiling };
+  }, job.exampleTexts.hypersphere);
+
+  // A drag: previews on the GPU.
+  await setScene(page, job.exampleTexts.tiger);
+  results.timings.gpuTigerFrameMs = (await state(page)).frameMs;
+  const before = savePng('gpu-drag-before.png', await render(page, { width: 96, height: 72 }));
+  const frames = await dragPicture(page);
+  results.timings.gpuDragFrames = frames;
+  gpu.drag = {
+    frames,
+    before,
+    after: savePng('gpu-drag-after.png', await render(page, { width: 96, height: 72 })),
+    settled: await state(page),
+  };
+  await setScene(page, job.exampleTexts.tiger);
+  await page.screenshot({ path: out('page-gpu.png') });
+
+  // A lost device: the picture goes on, and a new device draws.
+  const hypersphere = job.compare.find((p) => p.name === 'hypersphere');
+  await setScene(page, hypersphere.text);
+  const size = { width: hypersphere.width, height: hypersphere.height };
+  await page.evaluate(() => window.imp4.testing.loseDevice());
+  const lostPng = savePng('gpu-lost.png', await render(page, size));
+  const lostState = await state(page);
+  const recoveredPng = savePng('gpu-recovered.png', await render(page, size));
+  gpu.lost = { lost: lostPng, lostState, recovered: recoveredPng, recoveredState: await state(page) };
+
+  // Trees past a storage buffer's limit (capped at 64 KiB) draw shallower.
+  const capped = await open(context, `${site}?example=hypersphere&max-buffer=65536`);
+  gpu.capped = {
+    state: await state(capped.page),
+    png: savePng('gpu-capped.png', await render(capped.page, size)),
+    errors: capped.errors,
+  };
+  await capped.page.close();
+
+  gpu.budget = await pastBudget(context, 'gpu-');
+  results.timings.gpuFirstPicture = await firstPicture(context);
+  gpu.errors = errors;
+  await context.close();
+
+  // --- Tint: every WGSL module through createShaderModule --------------------
+  // A blank page of the site: a secure context, where navigator.gpu is.
+  const tint = await browser.newPage();
+  await tint.goto(`${site}blank`);
   results.tint = {};
   for (const shader of job.shaders) {
     const code = fs.readFileSync(shader, 'utf8');
-    results.tint[shader] = await page.evaluate(async (code) => {
+    results.tint[shader] = await tint.evaluate(async (code) => {
       if (!navigator.gpu) return { skipped: 'no navigator.gpu' };
       const adapter = await navigator.gpu.requestAdapter();
       if (!adapter) return { skipped: 'no adapter' };

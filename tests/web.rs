@@ -141,15 +141,13 @@ fn assert_dragged(drag: &Value) {
     );
 }
 
-/// A render past `?budget=2` stopped, the page said so, and a fresh
-/// worker drew the same picture on `backend`.
-fn assert_restarted(budget: &Value, backend: &str) {
-    assert_eq!(budget["stopped"], "stopped after 2 s", "{budget}");
+/// A render past `?budget=SECONDS` stopped, the page said so, and a
+/// fresh worker drew the same picture on `backend`.
+fn assert_restarted(budget: &Value, seconds: u32, backend: &str) {
+    let stopped = format!("stopped after {seconds} s");
+    assert_eq!(budget["stopped"], stopped.as_str(), "{budget}");
     assert!(
-        budget["message"]
-            .as_str()
-            .unwrap()
-            .contains("stopped after 2 s"),
+        budget["message"].as_str().unwrap().contains(&stopped),
         "{budget}"
     );
     assert!(
@@ -298,7 +296,7 @@ fn the_playground_in_chromium() {
     assert_eq!(broken_seen["fixedState"]["ok"], true);
 
     assert_dragged(&results["drag"]);
-    assert_restarted(&results["budget"], "cpu");
+    assert_restarted(&results["budget"], 2, "cpu");
 
     let share = &results["share"];
     assert!(
@@ -418,6 +416,7 @@ fn the_gpu_backend(gpu: &Value, names: &[String], out: &Path) {
     assert_eq!(capped["errors"], json!([]), "{capped}");
     assert_matches_imp4c(out, "hypersphere", &capped["png"], "the shallower trees'");
 
-    assert_restarted(&gpu["budget"], "gpu");
+    // The shader's compile on SwiftShader takes seconds: a longer budget.
+    assert_restarted(&gpu["budget"], 10, "gpu");
     assert_eq!(gpu["errors"], json!([]), "page errors on WebGPU");
 }

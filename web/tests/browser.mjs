@@ -93,10 +93,12 @@ async function firstPicture(context) {
   return { ms, frameMs: seen.frameMs, backend: seen.backend };
 }
 
-// A render past the budget (`?budget=2`) stops the worker; a fresh one
-// goes on with the last good scene, on the same backend.
-async function pastBudget(context, prefix) {
-  const bounded = await open(context, `${site}?example=hypersphere&budget=2`);
+// A render past the budget (`?budget=SECONDS`) stops the worker; a fresh
+// one goes on with the last good scene, on the same backend. The budget
+// holds the scene's first check and draw (on WebGPU, its shader's
+// compile too), not a picture of 4096 x 4096.
+async function pastBudget(context, prefix, budget) {
+  const bounded = await open(context, `${site}?example=hypersphere&budget=${budget}`);
   const before = savePng(`${prefix}budget-before.png`, await render(bounded.page, { width: 96, height: 72 }));
   const stateBefore = await state(bounded.page);
   const stopped = await bounded.page.evaluate(() =>
@@ -182,7 +184,7 @@ async function pastBudget(context, prefix) {
   await shared.page.close();
 
   // A render past the budget stops, says so, and the page goes on.
-  results.budget = await pastBudget(context, '');
+  results.budget = await pastBudget(context, '', 2);
   results.timings.cpuFirstPicture = await firstPicture(context);
 
   // The self-contained page, from file://, with the network off.
@@ -291,15 +293,15 @@ async function pastBudget(context, prefix) {
   };
   await capped.page.close();
 
-  gpu.budget = await pastBudget(context, 'gpu-');
+  gpu.budget = await pastBudget(context, 'gpu-', 10);
   results.timings.gpuFirstPicture = await firstPicture(context);
   gpu.errors = errors;
   await context.close();
 
   // --- Tint: every WGSL module through createShaderModule --------------------
-  // A blank page of the site: a secure context, where navigator.gpu is.
+  // A page of the site only for a secure context, where navigator.gpu is.
   const tint = await browser.newPage();
-  await tint.goto(`${site}blank`);
+  await tint.goto(site);
   results.tint = {};
   for (const shader of job.shaders) {
     const code = fs.readFileSync(shader, 'utf8');

@@ -104,7 +104,7 @@ enum Device {
     /// The page draws on the CPU ([`Playground::open_gpu`] said why).
     Cpu,
     /// A device that serves no scene yet.
-    Spare(Gpu),
+    Spare(Box<Gpu>),
     /// Given to a scene's engine: the next scene takes it back, or opens
     /// a new one if the engine lost it.
     Given,
@@ -156,7 +156,7 @@ impl Playground {
                 // The device goes on to the new scene.
                 let old_gpu = self.current.as_mut().and_then(|old| old.engine.take_gpu());
                 if let Some(gpu) = old_gpu {
-                    self.device = Device::Spare(gpu.into_gpu());
+                    self.device = Device::Spare(Box::new(gpu.into_gpu()));
                 }
                 self.current = Some(current);
                 Checked {
@@ -181,7 +181,7 @@ impl Playground {
         match Gpu::open().await {
             Ok(gpu) => {
                 let name = gpu.adapter_name().to_string();
-                self.device = Device::Spare(gpu);
+                self.device = Device::Spare(Box::new(gpu));
                 Ok(name)
             }
             Err(error) => {
@@ -211,7 +211,7 @@ impl Playground {
             return;
         };
         let gpu = match std::mem::replace(&mut self.device, Device::Given) {
-            Device::Spare(gpu) => gpu,
+            Device::Spare(gpu) => *gpu,
             _ => match Gpu::open().await {
                 Ok(gpu) => gpu,
                 Err(error) => {

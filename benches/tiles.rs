@@ -1,6 +1,7 @@
 //! Issue 22's CPU measures, side by side in one run: the tiger in
-//! perspective at 1024 x 768, end to end (`Renderer::new`, so the tree
-//! build, then `render_cpu`), with the scene's tree depth against plain
+//! perspective at 1024 x 768, end to end (`Renderer::new_reporting` with
+//! the trees imp4c builds: of the view for a still, none of the domain
+//! for the tiles, every one for the walk; then `render_cpu`), with the scene's tree depth against plain
 //! sampling (`tree_depth = 0`), sampled and certified roots; the fidget
 //! peer's orthographic cross-section (benches/peers/fidget) at 1024 x 1024;
 //! and the tiger's 128^3 retina; each of these four by the walk down the
@@ -21,7 +22,7 @@ mod common;
 use imp4::check::check_file;
 use imp4::ir::{Roots, Scene, ViewMode};
 use imp4::render::cpu::Culling;
-use imp4::render::{Overrides, Picture, RenderStats, Renderer};
+use imp4::render::{Overrides, Picture, RenderStats, Renderer, TreeScope, TreeUse};
 
 /// One render to time: its name, its scene, its overrides and how the
 /// CPU culls.
@@ -48,7 +49,20 @@ fn cpu_time() -> Option<Duration> {
 /// Checks, builds and renders a case; the wall and CPU time of all of it.
 fn run(scene: &Scene, case: &Case) -> (Duration, Option<Duration>, Picture, RenderStats) {
     let (start, cpu) = (Instant::now(), cpu_time());
-    let renderer = Renderer::new(scene, scene.default_params(), case.overrides).unwrap();
+    // As imp4c builds them: the walk reads the trees' cells, the tiles
+    // only their depth (`TreeUse::Cpu`).
+    let tree_use = match case.culling {
+        Culling::Walk => TreeUse::Cells,
+        Culling::Tiles => TreeUse::Cpu,
+    };
+    let renderer = Renderer::new_reporting(
+        scene,
+        scene.default_params(),
+        case.overrides,
+        tree_use,
+        &|_| {},
+    )
+    .unwrap();
     let (picture, stats) = renderer.render_cpu_by(case.culling, &|| ());
     let cpu = cpu.zip(cpu_time()).map(|(before, after)| after - before);
     (start.elapsed(), cpu, picture, stats)
@@ -81,6 +95,7 @@ fn main() {
         height: Some(height),
         tree_depth: Some(tree_depth),
         roots: Some(roots),
+        trees: TreeScope::View,
         ..Overrides::default()
     };
     // Each measure by the walk (main's renderer before the tiles) and by
@@ -99,6 +114,7 @@ fn main() {
                 width: Some(side),
                 height: Some(side),
                 tree_depth: Some(common::tree_depth(scenes[1].render.tree_depth)),
+                trees: TreeScope::View,
                 ..Overrides::default()
             },
         ),

@@ -180,9 +180,14 @@ impl Scene {
                 other => {
                     // The old engine goes first: two could double the memory.
                     drop(other);
-                    Engine::new_reporting(&self.scene, job.params, overrides, backend, &|_| {
-                        cancel.check()
-                    })
+                    Engine::new_reporting(
+                        &self.scene,
+                        job.params,
+                        overrides,
+                        backend,
+                        backend.tree_use(),
+                        &|_| cancel.check(),
+                    )
                     .map_err(engine_error)?
                 }
             };

@@ -144,9 +144,15 @@ pub(super) fn run(
     let start = Instant::now();
     let bar = progress_bar("building the 16-trees");
     let gpu = args.backend() != Backend::Cpu;
-    let mut engine = Engine::new_reporting(scene, params, overrides, args.backend(), &|step| {
-        report_build(&bar, scene, step, gpu)
-    })
+    let backend = args.backend();
+    let mut engine = Engine::new_reporting(
+        scene,
+        params,
+        overrides,
+        backend,
+        backend.tree_use(),
+        &|step| report_build(&bar, scene, step, gpu),
+    )
     .map_err(failure)?;
     bar.finish_and_clear();
     if args.verbose {

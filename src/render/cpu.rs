@@ -9,8 +9,8 @@
 //!
 //! A band is cut into tiles of [`TILE`] x [`TILE`] pixels, the one unit of
 //! work ([`Worker::tile`]); the stop flag is read before each.
-//! A tile's rays are traced surface by surface: a surface with a tree of
-//! depth 0 by plain sampling of each ray's span, any other by the
+//! A tile's rays are traced surface by surface: at a tree depth of 0 by
+//! plain sampling of each ray's span, at any other by the
 //! screen-space tiles ([`super::tiles`], in place of the walk down the
 //! world-space 16-tree, which the GPU backend keeps, and [`Culling::Walk`]
 //! too, for benches/tiles.rs to measure beside the tiles: docs/method.md
@@ -29,8 +29,9 @@ use super::tiles::{RootTile, TilePass, TILE};
 use super::walk;
 use crate::ir::Color;
 
-/// How the CPU culls the sample intervals of a surface whose tree is
-/// deeper than 0 (a tree of depth 0 is plain sampling either way).
+/// How the CPU culls the sample intervals at a tree depth above 0 (0 is
+/// plain sampling either way; the walk reads the installed trees, which
+/// may be shallower: the same picture).
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
 pub enum Culling {
     /// Each ray walks the world-space 16-tree ([`super::walk`]).
@@ -211,7 +212,7 @@ impl<E: FieldEvaluator> Worker<'_, E> {
                     .map(|hit| hit.map_or(f64::INFINITY, |h| h.t)),
             );
             self.roots.clear();
-            if surface.tree.depth == 0 || self.culling == Culling::Walk {
+            if prepared.settings.tree_depth == 0 || self.culling == Culling::Walk {
                 for n in 0..self.local.len() {
                     let root = self.first_root(index, surface, n);
                     self.roots.push(root);

@@ -51,7 +51,7 @@ pub use super::error::EngineError;
 use super::error::GpuError;
 use super::gpu::GpuRenderer;
 use super::overrides::Overrides;
-use super::renderer::Renderer;
+use super::renderer::{Renderer, TreeUse};
 use super::rules::{expose, Picture, RenderStats};
 use super::volume::{self, Retina, Showing};
 use crate::ir::settings::SettingError;
@@ -68,6 +68,17 @@ pub enum Backend {
     Gpu,
     /// The GPU when there is an adapter, else the CPU (saying so on stderr).
     Auto,
+}
+
+impl Backend {
+    /// The trees a renderer for this backend needs: `cpu` renders never
+    /// read a tree's cells.
+    pub fn tree_use(self) -> TreeUse {
+        match self {
+            Backend::Cpu => TreeUse::Cpu,
+            Backend::Gpu | Backend::Auto => TreeUse::Cells,
+        }
+    }
 }
 
 /// What the GPU's `error` makes of a render with `backend` (`Gpu` or
@@ -189,18 +200,20 @@ impl Engine {
         overrides: Overrides,
         backend: Backend,
     ) -> Result<Engine, EngineError> {
-        Engine::new_reporting(scene, params, overrides, backend, &|_| {})
+        Engine::new_reporting(scene, params, overrides, backend, TreeUse::Cells, &|_| {})
     }
 
-    /// [`Engine::new`], saying how far the tree builds are.
+    /// [`Engine::new`] with the trees `tree_use` asks for (the GPU needs
+    /// [`TreeUse::Cells`]), saying how far their builds are.
     pub fn new_reporting(
         scene: &Scene,
         params: Vec<f64>,
         overrides: Overrides,
         backend: Backend,
+        tree_use: TreeUse,
         progress: &(dyn Fn(BuildProgress) + Sync),
     ) -> Result<Engine, EngineError> {
-        let renderer = Renderer::new_reporting(scene, params, overrides, progress)?;
+        let renderer = Renderer::new_reporting(scene, params, overrides, tree_use, progress)?;
         let mut notes = Vec::new();
         let gpu = match backend {
             Backend::Cpu => None,
@@ -568,7 +581,7 @@ impl Engine {
     /// Cancels any background build, then starts one for the installed
     /// params of every tree not of the settings' depth, if there is one.
     fn build_in_background(&mut self) {
-        let depth = self.renderer.prepared().settings.tree_depth;
+        let depth = self.renderer.built_depth();
         let wanted: Vec<bool> = self
             .renderer
             .surfaces()

@@ -44,7 +44,7 @@ pub use engine::{Backend, Engine};
 pub use error::{EngineError, GpuError};
 pub use overrides::{Overrides, TreeScope};
 pub use prepared::{Prepared, PreparedSurface};
-pub use renderer::Renderer;
+pub use renderer::{Renderer, TreeUse};
 pub use roots::{refine, sign_change};
 pub use rules::{
     distance_to_boundary, highlight, shade, slab_range, FieldEvaluator, Picture, RenderStats,

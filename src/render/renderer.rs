@@ -9,7 +9,8 @@
 //! changed ([`Renderer::set_params`]); a camera, a size, a look or a
 //! setting other than the tree depth rebuilds nothing, but under
 //! [`TreeScope::View`] a camera or rotation that moves a surface's
-//! hyperplane rebuilds its tree ([`Renderer::set_rays`]).
+//! hyperplane rebuilds its tree ([`Renderer::set_rays`]). A renderer for
+//! the CPU alone ([`TreeUse::Cpu`]) builds no tree of the whole domain.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -31,6 +32,21 @@ use super::tiles;
 /// the GPU stray from their hyperplane by about 2^-23 of those.
 const SLICE_MARGIN: f64 = 1.0 / 16384.0;
 
+/// Which trees a renderer builds to the settings' depth. The GPU backend
+/// and the CPU's walk ([`cpu::Culling::Walk`]) read the trees' cells; the
+/// CPU's screen-space tiles read only whether the depth is 0 (plain
+/// sampling).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum TreeUse {
+    /// Every tree: for the GPU backend, or any backend.
+    Cells,
+    /// For the CPU backend alone: the trees of a still's view (about 1%
+    /// of its render, and what `imp4c -v` reports), but of the trees of
+    /// the whole domain, which a retina needs, only the roots (the
+    /// tiger's take half a second of CPU time).
+    Cpu,
+}
+
 /// A scene compiled for rendering: evaluators and 16-trees for one set of
 /// param values. New params rebuild the trees of the surfaces whose
 /// fields read a param that changed ([`Renderer::set_params`]); a new
@@ -42,6 +58,7 @@ pub struct Renderer {
     prepared: Prepared,
     /// Counts tree installs, so that a GPU backend knows when to upload them.
     tree_generation: u64,
+    tree_use: TreeUse,
     /// The scene's own settings, which the overrides replace parts of.
     scene_settings: RenderSettings,
     /// The look as the params make it, before the overrides.
@@ -58,14 +75,16 @@ impl Renderer {
         params: Vec<f64>,
         overrides: Overrides,
     ) -> Result<Renderer, EngineError> {
-        Renderer::new_reporting(scene, params, overrides, &|_| {})
+        Renderer::new_reporting(scene, params, overrides, TreeUse::Cells, &|_| {})
     }
 
-    /// [`Renderer::new`], saying how far the tree builds are.
+    /// [`Renderer::new`] with the trees `tree_use` asks for, saying how
+    /// far their builds are.
     pub fn new_reporting(
         scene: &Scene,
         params: Vec<f64>,
         overrides: Overrides,
+        tree_use: TreeUse,
         progress: &(dyn Fn(BuildProgress) + Sync),
     ) -> Result<Renderer, EngineError> {
         overrides.check()?;
@@ -88,7 +107,7 @@ impl Renderer {
         let slices = slices(overrides.trees, &view, &look, &fields.domains);
         let trees = fields.build_trees(
             &params,
-            settings.tree_depth,
+            built_depth(tree_use, &settings, &slices),
             None,
             &slices,
             &|| false,
@@ -112,6 +131,7 @@ impl Renderer {
             fields,
             params,
             tree_generation: 0,
+            tree_use,
             scene_settings: scene.render,
             own_look,
             overrides,
@@ -124,10 +144,10 @@ impl Renderer {
     /// and any tree not of that depth. The look is the caller's to set.
     pub fn set_params(&mut self, params: Vec<f64>) -> Result<(), TreeError> {
         let mut wanted = self.fields.changed(&self.params, &params);
+        let depth = self.built_depth();
         for (want, surface) in wanted.iter_mut().zip(&self.prepared.surfaces) {
-            *want |= surface.tree.depth != self.prepared.settings.tree_depth;
+            *want |= surface.tree.depth != depth;
         }
-        let depth = self.prepared.settings.tree_depth;
         let slices = self.slices();
         let trees =
             self.fields
@@ -135,6 +155,12 @@ impl Renderer {
         self.params = params;
         self.install_trees(trees);
         Ok(())
+    }
+
+    /// The depth the trees are built to: the settings', or 0 for those
+    /// that [`TreeUse::Cpu`] leaves roots.
+    pub fn built_depth(&self) -> u32 {
+        built_depth(self.tree_use, &self.prepared.settings, &self.slices())
     }
 
     /// Each surface's [`Slice`] under the renderer's [`TreeScope`].
@@ -159,7 +185,7 @@ impl Renderer {
         if !moved.contains(&true) {
             return;
         }
-        let depth = self.prepared.settings.tree_depth;
+        let depth = self.built_depth();
         let build = |depth| {
             self.fields.build_trees(
                 &self.params,
@@ -331,6 +357,15 @@ impl Renderer {
         self.stop
             .as_ref()
             .is_some_and(|stop| stop.load(Ordering::Relaxed))
+    }
+}
+
+/// The depth `tree_use` builds the trees of `slices` to under `settings`.
+fn built_depth(tree_use: TreeUse, settings: &RenderSettings, slices: &[Option<Slice>]) -> u32 {
+    let of_view = slices.iter().all(Option::is_some);
+    match tree_use {
+        TreeUse::Cpu if !of_view => 0,
+        _ => settings.tree_depth,
     }
 }
 

@@ -371,8 +371,17 @@ pub(super) fn run(args: &RenderArgs, scene: &Scene, sources: &Sources) -> Result
     if matches!(output, Output::Video { .. }) {
         super::ignore_sigpipe();
     }
-    let mut engine =
-        Engine::new(scene, plan.params(first), overrides, args.backend()).map_err(failure)?;
+    let backend = args.backend();
+    let params = plan.params(first);
+    let mut engine = Engine::new_reporting(
+        scene,
+        params,
+        overrides,
+        backend,
+        backend.tree_use(),
+        &|_| {},
+    )
+    .map_err(failure)?;
     print_notes(&mut engine);
     let (width, height) = engine.renderer().picture_size();
     let mut writer = output::Writer::start(output, width, height, plan.fps)

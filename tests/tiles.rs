@@ -17,7 +17,7 @@ use imp4::eval::{PointEvaluator, Tape};
 use imp4::ir::{Roots, ViewMode};
 use imp4::render::cpu::Culling;
 use imp4::render::tiles::{span, LiveTile, LEAF_LEVEL};
-use imp4::render::{sign_change, Overrides, Renderer, INTERVAL_GUARD};
+use imp4::render::{sign_change, Overrides, Renderer, TreeScope, TreeUse, INTERVAL_GUARD};
 use proptest::prelude::*;
 use scene_gen::{scene, SplitMix};
 
@@ -139,5 +139,41 @@ fn the_walk_and_the_tiles_draw_the_same_pictures() {
                 "{example}, {roots:?}, {view:?}, depth {tree_depth}: the pictures differ"
             );
         }
+    }
+}
+
+/// A renderer for the CPU alone (`TreeUse::Cpu`, what `imp4c --backend
+/// cpu` makes) builds the trees of a still's view but only the roots of
+/// the whole domain's, and draws every picture a renderer with all its
+/// trees draws.
+#[test]
+fn a_cpu_renderer_builds_no_domain_tree_and_draws_the_same_pictures() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let path = std::path::Path::new(root).join("examples/tiger.imp4");
+    let scene = (imp4::check::check_file(&path).unwrap().scene).expect("the tiger checks");
+    for (view, trees, built) in [
+        (ViewMode::Slice, TreeScope::View, 4),
+        (ViewMode::Slice, TreeScope::Domain, 0),
+        (ViewMode::Volume, TreeScope::View, 0),
+    ] {
+        let overrides = Overrides {
+            width: Some(SIDE),
+            height: Some(SIDE * 3 / 4),
+            retina: Some(16),
+            view: Some(view),
+            tree_depth: Some(4),
+            trees,
+            ..Overrides::default()
+        };
+        let params = scene.default_params();
+        let cpu = Renderer::new_reporting(&scene, params.clone(), overrides, TreeUse::Cpu, &|_| {})
+            .unwrap();
+        let depths: Vec<u32> = cpu.surfaces().iter().map(|s| s.tree.depth).collect();
+        assert_eq!(depths, [built, built], "{view:?}, {trees:?}");
+        let every = Renderer::new(&scene, params, overrides).unwrap();
+        assert!(
+            cpu.render_cpu(&|| ()).0 == every.render_cpu(&|| ()).0,
+            "{view:?}, {trees:?}: the pictures differ"
+        );
     }
 }

@@ -242,7 +242,8 @@ fn handle(request: Request, backend: Backend, engine: &mut Option<Engine>, reply
                 tree_depth: Some(tree_depth),
                 ..Overrides::default()
             };
-            match Engine::new(&scene, params, overrides, backend) {
+            let tree_use = backend.tree_use();
+            match Engine::new_reporting(&scene, params, overrides, backend, tree_use, &|_| {}) {
                 Ok(mut made) => {
                     reply(Reply::Ready {
                         backend: made.active().to_string(),

@@ -40,7 +40,7 @@ use crate::render::formats::{check_volume, DepthFormat, ImageFormat};
 use crate::render::gpu::GpuError;
 use crate::render::nrrd::{write_colors, write_depths};
 use crate::render::output::{check_writable, is_stdout, OutputError, Outputs};
-use crate::render::{Backend, BuildProgress, Engine, Overrides, TileStats, TreeScope};
+use crate::render::{Backend, BuildProgress, Engine, Overrides, TileStats, TreeScope, TreeUse};
 
 use super::farm;
 use super::flags::RenderArgs;
@@ -143,16 +143,16 @@ pub(super) fn run(
 
     let start = Instant::now();
     let bar = progress_bar("building the 16-trees");
-    let gpu = args.backend() != Backend::Cpu;
     let backend = args.backend();
-    let mut engine = Engine::new_reporting(
-        scene,
-        params,
-        overrides,
-        backend,
-        backend.tree_use(),
-        &|step| report_build(&bar, scene, step, gpu),
-    )
+    let gpu = backend != Backend::Cpu;
+    // `--trees` asks for trees even where the CPU's tiles would not read them.
+    let tree_use = match args.trees {
+        Some(_) => TreeUse::Cells,
+        None => backend.tree_use(),
+    };
+    let mut engine = Engine::new_reporting(scene, params, overrides, backend, tree_use, &|step| {
+        report_build(&bar, scene, step, gpu)
+    })
     .map_err(failure)?;
     bar.finish_and_clear();
     if args.verbose {

@@ -6,12 +6,16 @@
 //! interleaved, so that all three see the same machine load, and each
 //! row reports the median over the rounds.
 //!
+//! With `--gpu`, it adds the GPU peers, in the same rounds: imp4's GPU
+//! backend and fidget-wgpu's voxel renderer on the same view ([`gpu`]).
+//!
 //! With `--mesh`, it meshes the same cross-section with imp4's mesher and
 //! fidget's instead ([`mesh`]).
 //!
-//! Usage: `cargo run --release -- [--rounds N] [--perspective] [--png DIR]`,
+//! Usage: `cargo run --release -- [--rounds N] [--perspective] [--gpu] [--png DIR]`,
 //! or `cargo run --release -- --mesh [--rounds N]`.
 
+mod gpu;
 mod mesh;
 
 use std::path::PathBuf;
@@ -40,6 +44,7 @@ const MINOR: f32 = 0.4;
 struct Args {
     rounds: usize,
     perspective: bool,
+    gpu: bool,
     png: Option<PathBuf>,
     mesh: bool,
 }
@@ -48,6 +53,7 @@ fn args() -> Args {
     let mut args = Args {
         rounds: 5,
         perspective: false,
+        gpu: false,
         png: None,
         mesh: false,
     };
@@ -64,11 +70,12 @@ fn args() -> Args {
                     .into()
             }
             "--perspective" => args.perspective = true,
+            "--gpu" => args.gpu = true,
             "--mesh" => args.mesh = true,
             "--png" => args.png = Some(it.next().expect("--png takes a folder").into()),
             _ => {
                 eprintln!(
-                    "usage: imp4-peer-fidget [--rounds N] [--perspective] [--png DIR] | --mesh [--rounds N]"
+                    "usage: imp4-peer-fidget [--rounds N] [--perspective] [--gpu] [--png DIR] | --mesh [--rounds N]"
                 );
                 std::process::exit(2);
             }
@@ -118,6 +125,14 @@ fn world_to_model() -> Matrix4<f32> {
         .append_translation(&Vector3::new(-half_voxel, half_voxel, half_voxel))
 }
 
+/// fidget's view, on the CPU and on the GPU: 1024^3 voxels over [-2, 2]^3.
+fn render_config() -> RenderConfig {
+    RenderConfig {
+        image_size: RenderSize::new(SIDE, SIDE, SIDE),
+        world_to_model: world_to_model(),
+    }
+}
+
 /// One fidget backend: the shape built once, untimed; `render` times the
 /// whole heightmap, which includes fidget's tape simplification and (JIT)
 /// the compilation of the tapes of each tile, since that is per render.
@@ -132,10 +147,7 @@ impl<F: Function + MathFunction + RenderHints> Fidget<F> {
         Fidget {
             shape: Shape::<F>::from(tree.clone()),
             vars: ShapeVars::new(),
-            config: RenderConfig {
-                image_size: RenderSize::new(SIDE, SIDE, SIDE),
-                world_to_model: world_to_model(),
-            },
+            config: render_config(),
         }
     }
 
@@ -154,7 +166,39 @@ impl<F: Function + MathFunction + RenderHints> Fidget<F> {
 
 /// Pixels with a surface: a heightmap column reaches F < 0 at depth > 0.
 fn fidget_hits(image: &voxel::Image) -> usize {
-    image.iter().filter(|p| p.depth > 0).count()
+    fidget_hit(image).filter(|&h| h).count()
+}
+
+/// fidget's hit mask, row-major.
+fn fidget_hit(image: &voxel::Image) -> impl Iterator<Item = bool> + '_ {
+    image.iter().map(|p| p.depth > 0)
+}
+
+/// imp4's hit mask, row-major: the pixels with a finite depth (what
+/// `RenderStats::hits` counts).
+fn imp4_hit(picture: &Picture) -> impl Iterator<Item = bool> + '_ {
+    picture.depth.iter().map(|d| d.is_finite())
+}
+
+/// Pixels where two heightmaps differ in depth.
+fn depths_differ(a: &voxel::Image, b: &voxel::Image) -> usize {
+    a.iter()
+        .zip(b.iter())
+        .filter(|(a, b)| a.depth != b.depth)
+        .count()
+}
+
+/// The least and the greatest of `a`'s depth less `b`'s, in voxels, over
+/// the pixels both hit (None where they share none).
+fn depth_offsets(a: &voxel::Image, b: &voxel::Image) -> Option<(i64, i64)> {
+    a.iter()
+        .zip(b.iter())
+        .filter(|(a, b)| a.depth > 0 && b.depth > 0)
+        .map(|(a, b)| i64::from(a.depth) - i64::from(b.depth))
+        .fold(None, |range, d| match range {
+            None => Some((d, d)),
+            Some((lo, hi)) => Some((lo.min(d), hi.max(d))),
+        })
 }
 
 /// Pixels hit in `a` but not in `b` (both row-major, the same rays).
@@ -171,13 +215,16 @@ fn row(name: &str, build: Option<Duration>, render: Duration, hits: usize, extra
     );
 }
 
-fn write_png(path: PathBuf, rgb: &[u8]) {
+/// fidget's normals as colours (`GeometryPixel::to_color`), black where
+/// the column is empty.
+fn write_fidget_png(path: PathBuf, image: &voxel::Image) {
+    let rgb: Vec<u8> = image.iter().flat_map(|p| p.to_color()).collect();
     let file = std::io::BufWriter::new(std::fs::File::create(&path).expect("create the PNG"));
     let mut encoder = png::Encoder::new(file, SIDE, SIDE);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder.write_header().expect("write the PNG");
-    writer.write_image_data(rgb).expect("write the PNG");
+    writer.write_image_data(&rgb).expect("write the PNG");
     eprintln!("wrote {}", path.display());
 }
 
@@ -237,8 +284,17 @@ fn main() {
     let jit = Fidget::<fidget::jit::JitFunction>::new(&tree);
     let vm = Fidget::<fidget::vm::VmFunction>::new(&tree);
 
-    let mut times: [Vec<Duration>; 4] = Default::default();
+    // The GPU peers, opened and warmed up on the orthographic view.
+    let mut gpu_peers = args.gpu.then(|| {
+        gpu::GpuPeers::new(&scene, &renderer, &tree, render_config()).unwrap_or_else(|e| {
+            eprintln!("--gpu: {e}");
+            std::process::exit(1);
+        })
+    });
+
+    let mut times: [Vec<Duration>; 6] = Default::default();
     let mut last = None;
+    let mut last_gpu = None;
     for _ in 0..args.rounds {
         renderer.set_view(&orthographic, SIDE, SIDE);
         let start = Instant::now();
@@ -257,17 +313,26 @@ fn main() {
         times[2].push(t);
         let (t, vm_image) = vm.render();
         times[3].push(t);
+        if let Some(peers) = &mut gpu_peers {
+            renderer.set_view(&orthographic, SIDE, SIDE);
+            let (t, imp4_picture) = peers.render_imp4(&renderer);
+            times[4].push(t);
+            let (t, fidget_image) = peers.render_fidget();
+            times[5].push(t);
+            last_gpu = Some((imp4_picture, fidget_image));
+        }
         last = Some((ortho_picture, ortho_stats, persp, jit_image, vm_image));
     }
     let load_end = load();
     let (picture, stats, persp, jit_image, vm_image) = last.expect("at least one round");
-    let [imp4_t, persp_t, jit_t, vm_t] = times.map(|t| (!t.is_empty()).then(|| median(t)));
+    let [imp4_t, persp_t, jit_t, vm_t, imp4_gpu_t, fidget_gpu_t] =
+        times.map(|t| (!t.is_empty()).then(|| median(t)));
     let (imp4_t, jit_t, vm_t) = (imp4_t.unwrap(), jit_t.unwrap(), vm_t.unwrap());
 
-    // Hits: imp4 counts the pixels with a finite depth (RenderStats::hits).
-    let imp4_hit = || picture.depth.iter().map(|d| d.is_finite());
-    let jit_hit = || jit_image.iter().map(|p| p.depth > 0);
-    assert_eq!(stats.hits as usize, imp4_hit().filter(|&h| h).count());
+    assert_eq!(
+        stats.hits as usize,
+        imp4_hit(&picture).filter(|&h| h).count()
+    );
     let pixels = f64::from(SIDE * SIDE);
     let per_pixel = |s: &RenderStats| s.evaluations as f64 / pixels;
 
@@ -308,18 +373,54 @@ fn main() {
     }
     println!(
         "pixels hit by imp4 only {}, by fidget JIT only {}; JIT and VM heightmaps {}",
-        only_in(imp4_hit(), jit_hit()),
-        only_in(jit_hit(), imp4_hit()),
-        if jit_image
-            .iter()
-            .map(|p| p.depth)
-            .eq(vm_image.iter().map(|p| p.depth))
-        {
-            "have the same depths"
-        } else {
-            "differ in depth"
+        only_in(imp4_hit(&picture), fidget_hit(&jit_image)),
+        only_in(fidget_hit(&jit_image), imp4_hit(&picture)),
+        match depths_differ(&jit_image, &vm_image) {
+            0 => "have the same depths".to_owned(),
+            n => format!("differ in depth in {n} pixels"),
         },
     );
+    if let (Some(peers), Some((imp4_gpu, fidget_gpu)), Some(imp4_gpu_t), Some(fidget_gpu_t)) =
+        (&gpu_peers, &last_gpu, imp4_gpu_t, fidget_gpu_t)
+    {
+        let warmup = &peers.warmup;
+        println!(
+            "GPU peers on {}; before the rounds: imp4 pipeline {} ms, first frame {} ms; fidget-wgpu context {} ms, first frame {} ms",
+            peers.adapters(),
+            ms(warmup.imp4_pipeline),
+            ms(warmup.imp4_first),
+            ms(warmup.fidget_context),
+            ms(warmup.fidget_first),
+        );
+        let imp4_gpu_hits = imp4_hit(imp4_gpu).filter(|&h| h).count();
+        row("imp4 (GPU backend)", None, imp4_gpu_t, imp4_gpu_hits, "");
+        row(
+            "fidget-wgpu 0.5.1",
+            None,
+            fidget_gpu_t,
+            fidget_hits(fidget_gpu),
+            "",
+        );
+        println!(
+            "imp4 GPU / fidget-wgpu = {:.2}x, imp4 GPU / imp4 CPU = {:.2}x, fidget-wgpu / fidget JIT = {:.2}x",
+            ratio(imp4_gpu_t, fidget_gpu_t),
+            ratio(imp4_gpu_t, imp4_t),
+            ratio(fidget_gpu_t, jit_t),
+        );
+        println!(
+            "pixels hit by imp4 GPU only {}, by fidget-wgpu only {}; by imp4 GPU and not CPU {}, CPU and not GPU {}; fidget-wgpu's and the JIT's heightmaps differ in depth in {} pixels, by {}",
+            only_in(imp4_hit(imp4_gpu), fidget_hit(fidget_gpu)),
+            only_in(fidget_hit(fidget_gpu), imp4_hit(imp4_gpu)),
+            only_in(imp4_hit(imp4_gpu), imp4_hit(&picture)),
+            only_in(imp4_hit(&picture), imp4_hit(imp4_gpu)),
+            depths_differ(fidget_gpu, &jit_image),
+            match depth_offsets(fidget_gpu, &jit_image) {
+                Some((lo, hi)) if lo == hi => format!("{lo} voxels"),
+                Some((lo, hi)) => format!("{lo} to {hi} voxels"),
+                None => "nothing (no common hits)".to_owned(),
+            },
+        );
+    }
 
     if let Some(dir) = args.png {
         std::fs::create_dir_all(&dir).expect("create the PNG folder");
@@ -327,9 +428,10 @@ fn main() {
         if let Some((p, _)) = &persp {
             write_imp4_png(dir.join("imp4_perspective.png"), p);
         }
-        // fidget's normals as colours (GeometryPixel::to_color), black
-        // where the column is empty.
-        let rgb: Vec<u8> = jit_image.iter().flat_map(|p| p.to_color()).collect();
-        write_png(dir.join("fidget_jit.png"), &rgb);
+        write_fidget_png(dir.join("fidget_jit.png"), &jit_image);
+        if let Some((imp4_gpu, fidget_gpu)) = &last_gpu {
+            write_imp4_png(dir.join("imp4_gpu.png"), imp4_gpu);
+            write_fidget_png(dir.join("fidget_wgpu.png"), fidget_gpu);
+        }
     }
 }

@@ -101,14 +101,7 @@ fn the_tile_pass_drops_no_root_that_plain_sampling_finds() {
             let Ok(renderer) = Renderer::new(&scene, scene.default_params(), overrides) else {
                 continue;
             };
-            let started = std::time::Instant::now();
             let (tiles, plain) = with_and_without_tiles(&mut backend, &renderer);
-            eprintln!(
-                "DEBUG case {case} {roots:?} {:?} surfaces {} nodes {}",
-                started.elapsed(),
-                scene.surfaces.len(),
-                imp4::codegen::wgsl::shader_nodes(&scene)
-            );
             drawn += plain.depth.iter().filter(|d| d.is_finite()).count();
             assert!(
                 same(&tiles, &plain),

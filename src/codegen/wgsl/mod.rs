@@ -574,6 +574,19 @@ mod tests {
         assert_eq!(literal(f64::NAN).text, "frame.not_a_number");
     }
 
+    /// The Rust side's screen tiles are the shader's: the record sizes and
+    /// the tile pass's dispatch depend on them, and the tile pass has one
+    /// lane per segment.
+    #[test]
+    fn the_screen_tiles_are_the_shader_s() {
+        let side = format!("const SCREEN_TILE: u32 = {SCREEN_TILE}u;");
+        let segments = format!("const SEGMENTS: u32 = {SEGMENTS}u;");
+        assert!(LIVE_SEGMENTS_WGSL.contains(&side));
+        assert!(LIVE_SEGMENTS_WGSL.contains(&segments));
+        let workgroup = format!("@workgroup_size({SEGMENTS})\nfn {TILE_PASS_ENTRY_POINT}(");
+        assert!(SCREEN_TILES_WGSL.contains(&workgroup));
+    }
+
     #[test]
     fn params_fill_vec4_slots() {
         assert_eq!(param_slots(0), 1);

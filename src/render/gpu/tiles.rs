@@ -9,7 +9,7 @@
 
 use std::time::Duration;
 
-use crate::codegen::wgsl::WORKGROUP_SIDE;
+use crate::codegen::wgsl::{SCREEN_TILE, WORKGROUP_SIDE};
 use crate::deriv::gradient;
 use crate::ir::{Roots, Scene};
 use crate::render::prepared::Prepared;
@@ -115,15 +115,19 @@ impl RayWork {
 
 /// The tile side for rays of `ray_work` units each: the largest whose
 /// tile stays within [`TILE_WORK_BUDGET`], at most [`TILE_SIDE`], a
-/// multiple of the workgroup's side when it is one or more (smaller tiles
-/// leave lanes of their one workgroup idle), and at least one pixel: a
-/// single ray is the least a dispatch can do.
+/// multiple of the screen tiles' side when it is one or more (a dispatch
+/// cuts its last screen tiles short, which then cost the tile pass as
+/// much as whole ones), else of the workgroup's side when it is one or
+/// more (smaller tiles leave lanes of their one workgroup idle), and at
+/// least one pixel: a single ray is the least a dispatch can do.
 pub fn tile_side(ray_work: u64) -> u32 {
     let side = (TILE_WORK_BUDGET as f64 / ray_work.max(1) as f64).sqrt() as u32;
     let side = side.clamp(1, TILE_SIDE);
-    if side >= WORKGROUP_SIDE {
-        side / WORKGROUP_SIDE * WORKGROUP_SIDE
-    } else {
-        side
+    match [SCREEN_TILE, WORKGROUP_SIDE]
+        .into_iter()
+        .find(|&unit| side >= unit)
+    {
+        Some(unit) => side / unit * unit,
+        None => side,
     }
 }

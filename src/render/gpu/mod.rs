@@ -517,40 +517,43 @@ impl GpuRenderer {
         let constants = [(CERTIFIED_OVERRIDE, slot as f64)];
         let module = [&self.sampled_shader, &self.shader][slot];
         let pipeline = self
-            .gpu
-            .scoped(|device| {
-                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("imp4 ray cast"),
-                    layout: Some(&self.pipeline_layout),
-                    module,
-                    entry_point: Some(ENTRY_POINT),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        ..Default::default()
-                    },
-                    cache: None,
-                })
-            })
+            .compute_pipeline("imp4 ray cast", module, ENTRY_POINT, &constants)
             .await?;
         self.pipelines[slot] = Some(pipeline);
         if self.tile_pass.is_none() {
             let tile_pass = self
-                .gpu
-                .scoped(|device| {
-                    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                        label: Some("imp4 tile pass"),
-                        layout: Some(&self.pipeline_layout),
-                        module: &self.shader,
-                        entry_point: Some(TILE_PASS_ENTRY_POINT),
-                        compilation_options: Default::default(),
-                        cache: None,
-                    })
-                })
+                .compute_pipeline("imp4 tile pass", &self.shader, TILE_PASS_ENTRY_POINT, &[])
                 .await?;
             self.tile_pass = Some(tile_pass);
         }
         self.times.pipeline += start.elapsed();
         Ok(slot)
+    }
+
+    /// A compute pipeline of `module`'s `entry` with the pipeline
+    /// constants `constants`, on the ray cast's layout.
+    async fn compute_pipeline(
+        &self,
+        label: &str,
+        module: &wgpu::ShaderModule,
+        entry: &str,
+        constants: &[(&str, f64)],
+    ) -> Result<wgpu::ComputePipeline, GpuError> {
+        self.gpu
+            .scoped(|device| {
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(&self.pipeline_layout),
+                    module,
+                    entry_point: Some(entry),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                })
+            })
+            .await
     }
 
     /// Whether frames run the tile pass and search only its live

@@ -14,6 +14,12 @@
 //! reads changed); the shader and the pipeline are made once, in
 //! [`GpuRenderer::new`].
 //!
+//! Each dispatch runs the tile pass first (screen_tiles.rs,
+//! screen_tiles.wgsl: interval culling over 16 x 16-pixel tiles x 64
+//! t-segments), then the ray cast over its live segments; the walk down
+//! the uploaded 16-trees is kept behind [`GpuRenderer::set_screen_tiles`]
+//! for the bench and the tests, and draws the same surfaces.
+//!
 //! Invariants:
 //! - The shader is validated by naga before it reaches the device; a
 //!   failure is [`GpuError::InvalidShader`], a bug in imp4. Errors the

@@ -45,7 +45,8 @@ impl GpuTileStats {
     /// 0-31, of 32-63, t0's bits, t1's bits).
     pub(super) fn count(&mut self, record: [u32; 4]) {
         let (t0, t1) = (f32::from_bits(record[2]), f32::from_bits(record[3]));
-        if !(t0 <= t1) {
+        // A tile no ray of which meets the domain has t0 > t1.
+        if t0 > t1 {
             return;
         }
         let live = u64::from(record[0].count_ones() + record[1].count_ones());

@@ -9,8 +9,8 @@
 // One workgroup per screen tile, one lane per t-segment. For each surface
 // the lanes first cast the tile's rays (the very `camera_ray` and
 // `to_local` of the ray cast) and gather (a tree reduction), over those
-// that meet the surface's domain, the bounds of their origins and directions in the
-// surface's coordinates, their first entry t0, last exit t1 and longest
+// that meet the surface's domain, the bounds of their origins and
+// directions in the surface's coordinates, their first entry t0, last exit t1 and longest
 // sample interval `step`. Lane q's segment [s0, s1] of [t0, t1] then
 // reaches [s0 - step / 4, s1 + 5 step / 4]: a sample interval that starts
 // in the segment widened by the guard (INTERVAL_GUARD, 1/16, four times
@@ -23,10 +23,11 @@
 // segment is live unless `field_interval` (rounded outward,
 // interval.wgsl) over the box excludes 0; a NaN bound holds 0.
 
-// Per lane, then (after `reduce`) for the whole tile in lane 0's slot:
-// the bounds of the rays' origins and directions, and (t0, t1, step, 0).
-// A tree reduction in workgroup memory: workgroup atomics, 19 a ray, made
-// lavapipe's tile pass cost 2 to 5 times the ray cast it saved.
+// Per lane, then (after `reduce_bounds`) for the whole tile in lane 0's
+// slot: the bounds of the rays' origins and directions, and (t0, t1,
+// step, 0). A tree reduction in workgroup memory: with workgroup atomics,
+// 19 a ray, lavapipe's tile pass took 0.11 to 0.30 s a 512 x 512 frame,
+// against 0.03 to 0.05 s so (docs/performance.md).
 var<workgroup> origin_lo: array<vec4<f32>, 64>;
 var<workgroup> origin_hi: array<vec4<f32>, 64>;
 var<workgroup> dir_lo: array<vec4<f32>, 64>;

@@ -139,16 +139,16 @@ impl Renderer {
         })
     }
 
-    /// Takes new param values, rebuilding (to the settings' `tree_depth`)
+    /// Takes new param values, rebuilding (to [`Renderer::built_depth`])
     /// the trees of the surfaces whose fields read a param that changed,
     /// and any tree not of that depth. The look is the caller's to set.
     pub fn set_params(&mut self, params: Vec<f64>) -> Result<(), TreeError> {
         let mut wanted = self.fields.changed(&self.params, &params);
-        let depth = self.built_depth();
+        let slices = self.slices();
+        let depth = built_depth(self.tree_use, &self.prepared.settings, &slices);
         for (want, surface) in wanted.iter_mut().zip(&self.prepared.surfaces) {
             *want |= surface.tree.depth != depth;
         }
-        let slices = self.slices();
         let trees =
             self.fields
                 .build_trees(&params, depth, Some(&wanted), &slices, &|| false, &|_| {})?;
@@ -175,7 +175,7 @@ impl Renderer {
     }
 
     /// Under [`TreeScope::View`], rebuilds the trees whose hyperplane the
-    /// view or the rotations moved, at the settings' depth, or, past the
+    /// view or the rotations moved, at [`Renderer::built_depth`], or, past the
     /// leaf budget, at depth 0 (the same picture, by the rules above).
     fn follow_view(&mut self) {
         let slices = self.slices();
@@ -185,7 +185,7 @@ impl Renderer {
         if !moved.contains(&true) {
             return;
         }
-        let depth = self.built_depth();
+        let depth = built_depth(self.tree_use, &self.prepared.settings, &slices);
         let build = |depth| {
             self.fields.build_trees(
                 &self.params,

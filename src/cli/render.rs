@@ -32,12 +32,13 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::codegen::wgsl::{SCREEN_TILE, SEGMENTS};
 use crate::diagnostics::{colors, render_colored, Problem, Sources};
 use crate::ir::settings::{self, Input, Setting};
 use crate::ir::{LookError, Scene, ViewMode};
 use crate::render::engine::{EngineError, Progress, Unit};
 use crate::render::formats::{check_volume, DepthFormat, ImageFormat};
-use crate::render::gpu::GpuError;
+use crate::render::gpu::{GpuError, GpuTileStats};
 use crate::render::nrrd::{write_colors, write_depths};
 use crate::render::output::{check_writable, is_stdout, OutputError, Outputs};
 use crate::render::{Backend, BuildProgress, Engine, Overrides, TileStats, TreeScope, TreeUse};
@@ -266,9 +267,10 @@ fn render_report(engine: &Engine, volume: bool, width: u32, height: u32) -> Opti
     } else {
         engine.gpu().map(|gpu| {
             format!(
-                "GPU pipeline created in {:.3?}; rendered {what} on the GPU in {:.3?}{composited}",
+                "GPU pipeline created in {:.3?}; rendered {what} on the GPU in {:.3?}{composited}{}",
                 gpu.times().pipeline,
-                gpu.times().render
+                gpu.times().render,
+                gpu_tile_report(&gpu.times().tiles),
             )
         })
     }
@@ -292,6 +294,18 @@ fn tile_report(tiles: &TileStats) -> String {
         tiles.leaf_shortest,
         tiles.leaf_longest,
         tiles.full_instructions,
+    )
+}
+
+/// The `-v` line of the GPU's tile pass, after a newline, if the render
+/// ran it: its screen tiles, then their t-segments, live of tested.
+fn gpu_tile_report(tiles: &GpuTileStats) -> String {
+    if tiles.tested[0] == 0 {
+        return String::new();
+    }
+    format!(
+        "\nGPU tiles live/tested by level: {}/{} tiles of {SCREEN_TILE}x{SCREEN_TILE} pixels, {}/{} t-segments ({SEGMENTS} a tile)",
+        tiles.live[0], tiles.tested[0], tiles.live[1], tiles.tested[1],
     )
 }
 

@@ -7,10 +7,14 @@
 //! `interval.wgsl` (f32 interval arithmetic with outward widening, one
 //! operation per IR operation), `raycast.wgsl` (ray setup, traversal,
 //! sampling, refinement, shading: the CPU renderer's algorithm in f32),
-//! `certified.wgsl` (certified roots' interval test and search) and
-//! `sample.wgsl` (the fields at given points and over given boxes, for the
-//! tests). Sampled pipelines get a module without the interval code
-//! ([`emit_sampled_wgsl`]: `sampled.wgsl` stands in for `certified.wgsl`).
+//! `live_segments.wgsl` (the screen-space tiles' record and the search of
+//! their live t-segments), `certified.wgsl` (certified roots' interval
+//! test and search), `screen_tiles.wgsl` (the tile pass, which encloses
+//! the fields over screen tiles) and `sample.wgsl` (the fields at given
+//! points and over given boxes, for the tests). Sampled pipelines get a
+//! module without the interval code ([`emit_sampled_wgsl`]:
+//! `sampled.wgsl` stands in for `certified.wgsl`, and the tile pass runs
+//! from the whole shader's module).
 //! The generated part defines, per surface `NAME`,
 //! `NAME_value(p)` (F), `NAME_gradient(p)` (its four partials from
 //! [`crate::deriv::gradient`]) and `NAME_interval(lo, hi)` (an enclosure
@@ -60,6 +64,10 @@ pub const RAYCAST_WGSL: &str = include_str!("raycast.wgsl");
 pub const MATH_WGSL: &str = include_str!("math.wgsl");
 /// The IR's operations on f32 intervals, which `NAME_interval` calls.
 pub const INTERVAL_WGSL: &str = include_str!("interval.wgsl");
+/// The screen-space tiles' record, and the search of its live segments.
+pub const LIVE_SEGMENTS_WGSL: &str = include_str!("live_segments.wgsl");
+/// The tile pass over screen-space tiles.
+pub const SCREEN_TILES_WGSL: &str = include_str!("screen_tiles.wgsl");
 /// Certified roots' interval test and search.
 pub const CERTIFIED_WGSL: &str = include_str!("certified.wgsl");
 /// Their stand-ins in the module of sampled pipelines.
@@ -74,6 +82,12 @@ pub const MAX_EXPR_LEN: usize = 80;
 pub const ENTRY_POINT: &str = "main";
 /// raycast.wgsl's pipeline constant: 1 for certified roots, 0 for sampled.
 pub const CERTIFIED_OVERRIDE: &str = "CERTIFIED";
+/// The tile pass's compute entry point (screen_tiles.wgsl).
+pub const TILE_PASS_ENTRY_POINT: &str = "screen_tiles";
+/// A screen tile's side in pixels, and its t-segments per surface
+/// (live_segments.wgsl's SCREEN_TILE and SEGMENTS).
+pub const SCREEN_TILE: u32 = 16;
+pub const SEGMENTS: u32 = 64;
 /// The sampler's compute entry point (sample.wgsl).
 pub const SAMPLE_ENTRY_POINT: &str = "sample";
 /// The entry point that encloses fields over boxes (sample.wgsl).
@@ -109,7 +123,9 @@ pub fn emit_wgsl(scene: &Scene, source: Option<&Path>, options: &Options) -> Str
         MATH_WGSL,
         INTERVAL_WGSL,
         RAYCAST_WGSL,
+        LIVE_SEGMENTS_WGSL,
         CERTIFIED_WGSL,
+        SCREEN_TILES_WGSL,
         SAMPLE_WGSL,
     ];
     with_fixed(emit_scene_part(scene, source, options), &fixed)
@@ -119,7 +135,7 @@ pub fn emit_wgsl(scene: &Scene, source: Option<&Path>, options: &Options) -> Str
 /// interval code, which such a pipeline never runs and lavapipe would
 /// compile all the same, and without the tests' samplers.
 pub fn emit_sampled_wgsl(scene: &Scene, options: &Options) -> String {
-    let fixed = [MATH_WGSL, RAYCAST_WGSL, SAMPLED_WGSL];
+    let fixed = [MATH_WGSL, RAYCAST_WGSL, LIVE_SEGMENTS_WGSL, SAMPLED_WGSL];
     with_fixed(scene_part(scene, None, options, Intervals::Without), &fixed)
 }
 
@@ -556,6 +572,19 @@ mod tests {
         assert_eq!(literal(1e300).text, "frame.infinity");
         assert_eq!(literal(f64::NEG_INFINITY).text, "(-frame.infinity)");
         assert_eq!(literal(f64::NAN).text, "frame.not_a_number");
+    }
+
+    /// The Rust side's screen tiles are the shader's: the record sizes and
+    /// the tile pass's dispatch depend on them, and the tile pass has one
+    /// lane per segment.
+    #[test]
+    fn the_screen_tiles_are_the_shader_s() {
+        let side = format!("const SCREEN_TILE: u32 = {SCREEN_TILE}u;");
+        let segments = format!("const SEGMENTS: u32 = {SEGMENTS}u;");
+        assert!(LIVE_SEGMENTS_WGSL.contains(&side));
+        assert!(LIVE_SEGMENTS_WGSL.contains(&segments));
+        let workgroup = format!("@workgroup_size({SEGMENTS})\nfn {TILE_PASS_ENTRY_POINT}(");
+        assert!(SCREEN_TILES_WGSL.contains(&workgroup));
     }
 
     #[test]

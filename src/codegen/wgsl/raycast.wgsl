@@ -45,6 +45,9 @@ struct Frame {
     // +inf and NaN, for the constants that WGSL cannot write as literals.
     infinity: f32,
     not_a_number: f32,
+    // 1 when the tile pass ran before this dispatch and rays search only
+    // its live t-segments (live_segments.wgsl) instead of walking the trees.
+    screen_tiles: u32,
 }
 
 // One dispatch's pixels: the rectangle at `origin` of `size` pixels.
@@ -366,16 +369,19 @@ fn view_cell(ray: Slabs, corner: vec4<f32>, side: vec4<f32>, coords: vec4<u32>, 
 }
 
 // The first root of surface `index` along `ray` (its own coordinates)
-// before `limit`, or NO_ROOT.
+// before `limit`, or NO_ROOT; the ray is that of pixel (x, y) of the
+// dispatch's tile.
 //
-// The tree is walked front to back: a cell's children are tried in the
+// After the tile pass, the ray searches its screen tile's live segments;
+// else
+// the tree is walked front to back: a cell's children are tried in the
 // order c = i ^ dir_mask, i = 0, 1, ..., which for halved cells is the
 // order the ray crosses them, so the first sign change found is the first
 // along the ray (src/render/cpu.rs walks the same order). The walk keeps
 // no arrays, which a SIMD driver such as lavapipe would gather from: the
 // current cell's integer coordinates give its box, the cells store their
 // parents, and the stack is 4 bits a level.
-fn first_root(index: u32, ray: Ray, limit: f32) -> f32 {
+fn first_root(index: u32, ray: Ray, limit: f32, x: u32, y: u32) -> f32 {
     let surface = surfaces[index];
     let slabs = slabs(ray);
     let span = ray_box(slabs, surface.domain_lo, surface.domain_hi);
@@ -386,6 +392,10 @@ fn first_root(index: u32, ray: Ray, limit: f32) -> f32 {
                     0u, NO_SURFACE, 0.0, false, NO_ROOT);
     if !(scan.step > 0.0) {
         return NO_ROOT;
+    }
+    if frame.screen_tiles == 1u {
+        scan_live(&scan, live[live_index(x, y, index)]);
+        return scan.root;
     }
     if surface.tree_depth == 0u {
         scan_leaf(&scan, span.x, span.y);
@@ -510,13 +520,13 @@ fn to_local(ray: Ray, rotate: mat4x4<f32>) -> Ray {
     return Ray(ray.origin * rotate, ray.dir * rotate);
 }
 
-// The colour and depth of one pixel.
-fn trace_pixel(i: u32, j: u32) -> vec4<f32> {
-    let ray = camera_ray(i, j);
+// The colour and depth of pixel (x, y) of the dispatch's tile.
+fn trace_pixel(x: u32, y: u32) -> vec4<f32> {
+    let ray = camera_ray(tile.origin.x + x, tile.origin.y + y);
     var best_t = FAR;
     var best = NO_SURFACE;
     for (var index = 0u; index < SURFACE_COUNT; index++) {
-        let t = first_root(index, to_local(ray, surfaces[index].rotate), best_t);
+        let t = first_root(index, to_local(ray, surfaces[index].rotate), best_t, x, y);
         if t != NO_ROOT {
             best_t = t;
             best = index;
@@ -557,5 +567,5 @@ fn main(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_index
     if x >= tile.size.x || y >= tile.size.y {
         return;
     }
-    pixels[y * tile.size.x + x] = trace_pixel(tile.origin.x + x, tile.origin.y + y);
+    pixels[y * tile.size.x + x] = trace_pixel(x, y);
 }

@@ -14,6 +14,12 @@
 //! reads changed); the shader and the pipeline are made once, in
 //! [`GpuRenderer::new`].
 //!
+//! Each dispatch runs the tile pass first (screen_tiles.rs,
+//! screen_tiles.wgsl: interval culling over 16 x 16-pixel tiles x 64
+//! t-segments), then the ray cast over its live segments; the walk down
+//! the uploaded 16-trees is kept behind [`GpuRenderer::set_screen_tiles`]
+//! for the bench and the tests, and draws the same surfaces.
+//!
 //! Invariants:
 //! - The shader is validated by naga before it reaches the device; a
 //!   failure is [`GpuError::InvalidShader`], a bug in imp4. Errors the
@@ -45,12 +51,14 @@
 mod layout;
 #[cfg(not(target_arch = "wasm32"))]
 mod sample;
+mod screen_tiles;
 mod tiles;
 #[cfg(target_arch = "wasm32")]
 mod web;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub use sample::Sample;
+pub use screen_tiles::GpuTileStats;
 
 pub use tiles::{
     tile_side, tile_timeout, RayWork, CELL_TEST_WORK, DEFAULT_TILE_TIMEOUT, LIGHT_WORK, TILE_SIDE,
@@ -67,12 +75,13 @@ use super::renderer::Renderer;
 use super::rules::{wgsl_options, Picture};
 use crate::codegen::wgsl::{
     emit_sampled_wgsl, emit_wgsl, light_slots, param_slots, shader_nodes, validate,
-    CERTIFIED_OVERRIDE, ENTRY_POINT, MAX_SHADER_NODES, WORKGROUP_SIDE,
+    CERTIFIED_OVERRIDE, ENTRY_POINT, MAX_SHADER_NODES, TILE_PASS_ENTRY_POINT, WORKGROUP_SIDE,
 };
 use crate::ir::{Light, Roots, Scene};
 use crate::tree16::Tree16;
 
 use layout::StructBytes;
+use screen_tiles::record_bytes;
 
 /// Bytes per pixel of the output: a `vec4<f32>` of colour and depth.
 const PIXEL_BYTES: u64 = 16;
@@ -280,6 +289,8 @@ pub struct GpuTimes {
     pub pipeline: Duration,
     /// Uploading the trees, casting and reading back, for the last frame.
     pub render: Duration,
+    /// The tile pass's decisions in the last frame (zero without tiles).
+    pub tiles: GpuTileStats,
 }
 
 /// The scene's pipeline and buffers on one device, kept between frames.
@@ -294,6 +305,13 @@ pub struct GpuRenderer {
     pipeline_layout: wgpu::PipelineLayout,
     /// By root mode (sampled, certified), made when first drawn with.
     pipelines: [Option<wgpu::ComputePipeline>; 2],
+    /// The tile pass (screen_tiles.wgsl), made with the first pipeline.
+    tile_pass: Option<wgpu::ComputePipeline>,
+    /// Whether frames run the tile pass and cast rays over its live
+    /// segments (the default), or walk the 16-trees as before.
+    screen_tiles: bool,
+    /// The tile pass's records of one dispatch.
+    live: wgpu::Buffer,
     frame: wgpu::Buffer,
     tile: wgpu::Buffer,
     params: wgpu::Buffer,
@@ -365,11 +383,14 @@ impl GpuRenderer {
         let struct_size = |name: &str| u64::from(StructBytes::new(&module, name).size());
         let output_size = u64::from(TILE_SIDE * TILE_SIDE) * PIXEL_BYTES;
         let surfaces_size = struct_size("Surface") * scene.surfaces.len() as u64;
+        let live_size = record_bytes((TILE_SIDE, TILE_SIDE), scene.surfaces.len());
+        // The largest buffer a surface adds to, per surface.
+        let per_surface = struct_size("Surface").max(record_bytes((TILE_SIDE, TILE_SIDE), 1));
         let limit = gpu.device.limits().max_storage_buffer_binding_size;
-        if surfaces_size > limit {
+        if per_surface * scene.surfaces.len() as u64 > limit {
             return Err(GpuError::TooManySurfaces {
                 surfaces: scene.surfaces.len(),
-                limit: (limit / struct_size("Surface")) as usize,
+                limit: (limit / per_surface) as usize,
             });
         }
         let mut renderer = GpuRenderer {
@@ -388,9 +409,14 @@ impl GpuRenderer {
                 output_size,
                 wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             ),
+            live: buffer(
+                "live segments",
+                live_size,
+                wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            ),
             readback: buffer(
                 "readback",
-                output_size,
+                output_size + live_size,
                 wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             ),
             bind_group: None,
@@ -400,6 +426,7 @@ impl GpuRenderer {
             times: GpuTimes {
                 pipeline: start.elapsed(),
                 render: Duration::ZERO,
+                tiles: GpuTileStats::default(),
             },
             module,
             shader,
@@ -407,6 +434,8 @@ impl GpuRenderer {
             layout,
             pipeline_layout,
             pipelines: [None, None],
+            tile_pass: None,
+            screen_tiles: true,
             gpu,
         };
         // The scene's own mode now; the other when a frame asks for it.
@@ -459,6 +488,7 @@ impl GpuRenderer {
         }
         self.write_frame(renderer);
         self.write_look(renderer);
+        self.times.tiles = GpuTileStats::default();
         // The picture is the view's region: tiles of it are cast at their
         // places in the image, so their rays are the whole picture's.
         let region = renderer.prepared().view.region();
@@ -469,13 +499,12 @@ impl GpuRenderer {
         for tile_y in (0..height).step_by(side as usize) {
             for tile_x in (0..width).step_by(side as usize) {
                 let size = (side.min(width - tile_x), side.min(height - tile_y));
-                let pipeline = self.pipelines[slot].as_ref().expect("made above");
                 let tile = Tile {
                     origin: (region.x + tile_x, region.y + tile_y),
                     place: (tile_x, tile_y),
                     size,
                 };
-                self.cast_tile(pipeline, &mut picture, tile, limit).await?;
+                self.cast_tile(slot, &mut picture, tile, limit).await?;
                 progress();
             }
         }
@@ -494,24 +523,51 @@ impl GpuRenderer {
         let constants = [(CERTIFIED_OVERRIDE, slot as f64)];
         let module = [&self.sampled_shader, &self.shader][slot];
         let pipeline = self
-            .gpu
+            .compute_pipeline("imp4 ray cast", module, ENTRY_POINT, &constants)
+            .await?;
+        self.pipelines[slot] = Some(pipeline);
+        if self.tile_pass.is_none() {
+            let tile_pass = self
+                .compute_pipeline("imp4 tile pass", &self.shader, TILE_PASS_ENTRY_POINT, &[])
+                .await?;
+            self.tile_pass = Some(tile_pass);
+        }
+        self.times.pipeline += start.elapsed();
+        Ok(slot)
+    }
+
+    /// A compute pipeline of `module`'s `entry` with the pipeline
+    /// constants `constants`, on the ray cast's layout.
+    async fn compute_pipeline(
+        &self,
+        label: &str,
+        module: &wgpu::ShaderModule,
+        entry: &str,
+        constants: &[(&str, f64)],
+    ) -> Result<wgpu::ComputePipeline, GpuError> {
+        self.gpu
             .scoped(|device| {
                 device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("imp4 ray cast"),
+                    label: Some(label),
                     layout: Some(&self.pipeline_layout),
                     module,
-                    entry_point: Some(ENTRY_POINT),
+                    entry_point: Some(entry),
                     compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
+                        constants,
                         ..Default::default()
                     },
                     cache: None,
                 })
             })
-            .await?;
-        self.pipelines[slot] = Some(pipeline);
-        self.times.pipeline += start.elapsed();
-        Ok(slot)
+            .await
+    }
+
+    /// Whether frames run the tile pass and search only its live
+    /// t-segments (true, the default), or walk the 16-trees instead: the
+    /// same pictures (tests/gpu_tiles.rs), measured against each other in
+    /// benches/gpu.rs.
+    pub fn set_screen_tiles(&mut self, on: bool) {
+        self.screen_tiles = on;
     }
 
     /// The work estimate of one of `renderer`'s rays ([`RayWork`]).
@@ -596,11 +652,12 @@ impl GpuRenderer {
                 &self.lights,
                 cells_buffer,
                 &self.output,
+                &self.live,
             ]
             .iter()
-            .enumerate()
-            .map(|(binding, buffer)| wgpu::BindGroupEntry {
-                binding: binding as u32,
+            .zip(RAY_CAST_BINDINGS)
+            .map(|(buffer, (binding, _))| wgpu::BindGroupEntry {
+                binding,
                 resource: buffer.as_entire_binding(),
             })
             .collect();
@@ -649,6 +706,7 @@ impl GpuRenderer {
         frame.u32("light_count", prepared.look.lights.len() as u32);
         frame.f32("infinity", f32::INFINITY);
         frame.f32("not_a_number", f32::NAN);
+        frame.u32("screen_tiles", u32::from(self.screen_tiles));
         self.gpu.queue.write_buffer(&self.frame, 0, &frame.bytes);
     }
 
@@ -694,11 +752,13 @@ impl GpuRenderer {
         self.gpu.queue.write_buffer(&self.surfaces, 0, &surfaces);
     }
 
-    /// Casts one tile with `pipeline` and reads its pixels back into
-    /// `picture`, waiting at most `limit` for the device.
+    /// Casts one tile with the pipeline in `slot`, after the tile pass when
+    /// frames use screen tiles, and reads its pixels back into `picture`
+    /// (and the tile pass's records into the stats), waiting at most
+    /// `limit` for the device.
     async fn cast_tile(
-        &self,
-        pipeline: &wgpu::ComputePipeline,
+        &mut self,
+        slot: usize,
         picture: &mut Picture,
         Tile {
             origin,
@@ -715,11 +775,29 @@ impl GpuRenderer {
         self.gpu.queue.write_buffer(&self.tile, 0, &tile.bytes);
 
         let bind_group = self.bind_group.as_ref().expect("trees uploaded first");
+        let pipeline = self.pipelines[slot]
+            .as_ref()
+            .expect("made before the frame");
         let bytes = u64::from(size.0 * size.1) * PIXEL_BYTES;
+        let records = match self.screen_tiles {
+            true => record_bytes(size, self.roots.len()),
+            false => 0,
+        };
         let mut encoder = self
             .gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        if self.screen_tiles {
+            let tile_pass = self.tile_pass.as_ref().expect("made with the pipeline");
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("imp4 tile pass"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(tile_pass);
+            pass.set_bind_group(0, bind_group, &[]);
+            let (across, down) = screen_tiles::screen_tiles(size);
+            pass.dispatch_workgroups(across, down, 1);
+        }
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("imp4 ray cast"),
@@ -734,21 +812,37 @@ impl GpuRenderer {
             );
         }
         encoder.copy_buffer_to_buffer(&self.output, 0, &self.readback, 0, bytes);
+        if records > 0 {
+            encoder.copy_buffer_to_buffer(&self.live, 0, &self.readback, bytes, records);
+        }
         let submission = self.gpu.queue.submit([encoder.finish()]);
 
-        // The tile's pixels come row-major; `k` counts them.
+        // The tile's pixels come row-major, then the records; `k` counts them.
         let mut k = 0u32;
+        let pixels = size.0 * size.1;
+        let stats = &mut self.times.tiles;
         self.gpu
-            .read_vec4s(&self.readback, bytes, submission, limit, |pixel| {
-                let index = picture.index(place.0 + k % size.0, place.1 + k / size.0);
-                picture.color[index] = Vec3::new(pixel[0], pixel[1], pixel[2]);
-                picture.depth[index] = if pixel[3] < 0.0 {
-                    f32::INFINITY
-                } else {
-                    pixel[3]
-                };
-                k += 1;
-            })
+            .read_vec4s(
+                &self.readback,
+                bytes + records,
+                submission,
+                limit,
+                |pixel| {
+                    if k >= pixels {
+                        stats.count(pixel.map(f32::to_bits));
+                        k += 1;
+                        return;
+                    }
+                    let index = picture.index(place.0 + k % size.0, place.1 + k / size.0);
+                    picture.color[index] = Vec3::new(pixel[0], pixel[1], pixel[2]);
+                    picture.depth[index] = if pixel[3] < 0.0 {
+                        f32::INFINITY
+                    } else {
+                        pixel[3]
+                    };
+                    k += 1;
+                },
+            )
             .await
     }
 }
@@ -764,9 +858,12 @@ struct Tile {
 
 /// The bindings of raycast.wgsl, in its order: the frame, tile, params,
 /// surfaces, lights and cells (read-only storage, never uniform: see
-/// raycast.wgsl) and the pixels (read-write storage). Explicit, because a layout derived from
-/// the shader would drop the params of a scene without any.
-const RAY_CAST_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
+/// raycast.wgsl), the pixels (read-write storage) and the tile pass's
+/// records (live_segments.wgsl; binding 11, after sample.wgsl's):
+/// eight storage buffers, WebGPU's least limit a shader stage. Explicit,
+/// because a layout derived from the shader would drop the params of a
+/// scene without any.
+const RAY_CAST_BINDINGS: [(u32, wgpu::BufferBindingType); 8] = [
     (0, wgpu::BufferBindingType::Storage { read_only: true }),
     (1, wgpu::BufferBindingType::Storage { read_only: true }),
     (2, wgpu::BufferBindingType::Storage { read_only: true }),
@@ -774,6 +871,7 @@ const RAY_CAST_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
     (4, wgpu::BufferBindingType::Storage { read_only: true }),
     (5, wgpu::BufferBindingType::Storage { read_only: true }),
     (6, wgpu::BufferBindingType::Storage { read_only: false }),
+    (11, wgpu::BufferBindingType::Storage { read_only: false }),
 ];
 
 /// A compute bind group layout of the given buffer bindings.

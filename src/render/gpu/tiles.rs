@@ -9,7 +9,7 @@
 
 use std::time::Duration;
 
-use crate::codegen::wgsl::WORKGROUP_SIDE;
+use crate::codegen::wgsl::{SCREEN_TILE, SEGMENTS, WORKGROUP_SIDE};
 use crate::deriv::gradient;
 use crate::ir::{Roots, Scene};
 use crate::render::prepared::Prepared;
@@ -62,7 +62,10 @@ pub fn tile_timeout() -> Duration {
 /// costing `ENCLOSURE_WORK` evaluations; one gradient (its nodes) for the
 /// hit; the walk of a tree of depth d, where a ray crosses at most
 /// 4 * 2^l + 1 cells of level l and tries at most 16 children in each,
-/// [`CELL_TEST_WORK`] a try; and [`LIGHT_WORK`] per light for the
+/// [`CELL_TEST_WORK`] a try (the tile pass replaces the walk, and the
+/// walk's term stands for the live segments' search too); the ray's
+/// share of its screen tile's enclosures in the tile pass, [`SEGMENTS`]
+/// a tile of [`SCREEN_TILE`]² rays; and [`LIGHT_WORK`] per light for the
 /// shading.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct RayWork {
@@ -106,7 +109,12 @@ impl RayWork {
             .map(|(&(value, gradient), surface)| {
                 let depth = surface.tree.depth;
                 let crossed = 4 * ((1u64 << depth) - 1) + u64::from(depth);
-                evaluations * value.max(1) + gradient.max(1) + CELL_TEST_WORK * 16 * crossed
+                let tile_pass = u64::from(SEGMENTS) * ENCLOSURE_WORK * value.max(1)
+                    / u64::from(SCREEN_TILE * SCREEN_TILE);
+                evaluations * value.max(1)
+                    + gradient.max(1)
+                    + CELL_TEST_WORK * 16 * crossed
+                    + tile_pass
             })
             .sum();
         surfaces + LIGHT_WORK * prepared.look.lights.len() as u64
@@ -115,15 +123,19 @@ impl RayWork {
 
 /// The tile side for rays of `ray_work` units each: the largest whose
 /// tile stays within [`TILE_WORK_BUDGET`], at most [`TILE_SIDE`], a
-/// multiple of the workgroup's side when it is one or more (smaller tiles
-/// leave lanes of their one workgroup idle), and at least one pixel: a
-/// single ray is the least a dispatch can do.
+/// multiple of the screen tiles' side when it is one or more (a dispatch
+/// cuts its last screen tiles short, which then cost the tile pass as
+/// much as whole ones), else of the workgroup's side when it is one or
+/// more (smaller tiles leave lanes of their one workgroup idle), and at
+/// least one pixel: a single ray is the least a dispatch can do.
 pub fn tile_side(ray_work: u64) -> u32 {
     let side = (TILE_WORK_BUDGET as f64 / ray_work.max(1) as f64).sqrt() as u32;
     let side = side.clamp(1, TILE_SIDE);
-    if side >= WORKGROUP_SIDE {
-        side / WORKGROUP_SIDE * WORKGROUP_SIDE
-    } else {
-        side
+    match [SCREEN_TILE, WORKGROUP_SIDE]
+        .into_iter()
+        .find(|&unit| side >= unit)
+    {
+        Some(unit) => side / unit * unit,
+        None => side,
     }
 }

@@ -6,8 +6,8 @@
 // In: the frame, the dispatch's tile, the params and the surfaces. Out:
 // per screen tile and surface, the record of live_segments.wgsl.
 //
-// One workgroup per screen tile, one lane per t-segment. For each surface
-// the lanes first cast the tile's rays (the very `camera_ray` and
+// One workgroup per screen tile and surface, one lane per t-segment. The
+// lanes first cast the tile's rays (the very `camera_ray` and
 // `to_local` of the ray cast) and gather (a tree reduction), over those
 // that meet the surface's domain, the bounds of their origins and
 // directions in the surface's coordinates, their first entry t0, last exit t1 and longest
@@ -129,23 +129,24 @@ fn screen_tiles(@builtin(workgroup_id) group: vec3<u32>,
     let corner = group.xy * SCREEN_TILE;
     let size = min(tile.size - corner, vec2<u32>(SCREEN_TILE));
     let bit = select(vec2<u32>(0u, 1u << (lane - 32u)), vec2<u32>(1u << lane, 0u), lane < 32u);
-    for (var index = 0u; index < SURFACE_COUNT; index++) {
-        gather_rays(index, corner, size, lane);
-        workgroupBarrier();
-        reduce_bounds(lane);
-        let t = spans[0];
-        var mask = vec2<u32>(0u);
-        if t.x <= t.y && segment_live(index, lane) {
-            mask = bit;
-        }
-        masks[lane] = mask;
-        workgroupBarrier();
-        reduce_mask(lane);
-        if lane == 0u {
-            live[live_index(corner.x, corner.y, index)] =
-                vec4<u32>(masks[0], bitcast<u32>(t.x), bitcast<u32>(t.y));
-        }
-        // Lane 0 reads the slots that the next surface's gather writes.
-        workgroupBarrier();
+    // One surface a workgroup (group.z), not a loop over them: SwiftShader
+    // (Chromium's WebGPU without a GPU) took minutes to compile, and then
+    // lost the device, where the loop held interval code whose branches
+    // are invariant in it (a param's sin and cos times a coordinate).
+    let index = group.z;
+    gather_rays(index, corner, size, lane);
+    workgroupBarrier();
+    reduce_bounds(lane);
+    let t = spans[0];
+    var mask = vec2<u32>(0u);
+    if t.x <= t.y && segment_live(index, lane) {
+        mask = bit;
+    }
+    masks[lane] = mask;
+    workgroupBarrier();
+    reduce_mask(lane);
+    if lane == 0u {
+        live[live_index(corner.x, corner.y, index)] =
+            vec4<u32>(masks[0], bitcast<u32>(t.x), bitcast<u32>(t.y));
     }
 }

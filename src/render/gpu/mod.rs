@@ -796,7 +796,8 @@ impl GpuRenderer {
             pass.set_pipeline(tile_pass);
             pass.set_bind_group(0, bind_group, &[]);
             let (across, down) = screen_tiles::screen_tiles(size);
-            pass.dispatch_workgroups(across, down, 1);
+            let surfaces = u32::try_from(self.roots.len()).expect("a few surfaces");
+            pass.dispatch_workgroups(across, down, surfaces);
         }
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {

@@ -28,7 +28,7 @@ pub fn sign_change(a: f64, b: f64) -> bool {
 }
 
 /// Which end of a bracket the last chord step moved.
-#[derive(Copy, Clone, PartialEq, Eq)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
 enum Moved {
     Neither,
     Lo,
@@ -57,49 +57,114 @@ enum Moved {
 /// (docs/performance.md).
 pub fn refine(
     mut f: impl FnMut(f64) -> f64,
-    (mut lo, mut f_lo): (f64, f64),
-    (mut hi, mut f_hi): (f64, f64),
+    lo: (f64, f64),
+    hi: (f64, f64),
     steps: u32,
     tolerance: f64,
 ) -> f64 {
-    let lo_inside = f_lo <= 0.0;
-    let mut moved = Moved::Neither;
-    // The bracket's length one, two and three steps ago.
-    let mut lengths = [f64::INFINITY; 3];
-    for _ in 0..steps {
-        let length = hi - lo;
-        if length <= tolerance {
-            break;
+    Refinement::new(lo, hi, steps, tolerance).run(|t| f(t))
+}
+
+/// What a [`Refinement`] wants next.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum Step {
+    /// F at this ray parameter, for [`Refinement::feed`].
+    Probe(f64),
+    /// The refined root.
+    Root(f64),
+}
+
+/// [`refine`]'s steps one evaluation at a time, so that the brackets of
+/// many rays can be refined side by side with F evaluated for all of them
+/// at once (the screen-space tiles' leaves, `src/render/tiles.rs`): fed
+/// F at each probe, it takes the very steps [`refine`] takes.
+#[derive(Copy, Clone, Debug)]
+pub struct Refinement {
+    lo: (f64, f64),
+    hi: (f64, f64),
+    lo_inside: bool,
+    moved: Moved,
+    /// The bracket's length one, two and three steps ago.
+    lengths: [f64; 3],
+    steps_left: u32,
+    tolerance: f64,
+    /// The probe in hand and whether it halves the bracket.
+    probe: Option<(f64, bool)>,
+    /// A probe where F is exactly 0.
+    zero: Option<f64>,
+}
+
+impl Refinement {
+    pub fn new(lo: (f64, f64), hi: (f64, f64), steps: u32, tolerance: f64) -> Refinement {
+        Refinement {
+            lo,
+            hi,
+            lo_inside: lo.1 <= 0.0,
+            moved: Moved::Neither,
+            lengths: [f64::INFINITY; 3],
+            steps_left: steps,
+            tolerance,
+            probe: None,
+            zero: None,
         }
+    }
+
+    /// The root, with F evaluated by `f` at each probe.
+    pub fn run(mut self, mut f: impl FnMut(f64) -> f64) -> f64 {
+        loop {
+            match self.next() {
+                Step::Probe(t) => self.feed(f(t)),
+                Step::Root(t) => return t,
+            }
+        }
+    }
+
+    /// The next probe, or the root once the bracket is refined.
+    pub fn next(&mut self) -> Step {
+        let ((lo, f_lo), (hi, f_hi)) = (self.lo, self.hi);
+        if let Some(t) = self.zero {
+            return Step::Root(t);
+        }
+        let length = hi - lo;
+        if self.steps_left == 0 || length <= self.tolerance {
+            return Step::Root(0.5 * (lo + hi));
+        }
+        self.steps_left -= 1;
         let chord = lo - f_lo * length / (f_hi - f_lo);
-        let halve = length > 0.5 * lengths[2] || !(lo < chord && chord < hi);
+        let halve = length > 0.5 * self.lengths[2] || !(lo < chord && chord < hi);
         let t = if halve {
             0.5 * (lo + hi)
         } else {
             // Not `clamp`, which panics where rounding crosses the bounds.
-            let margin = 0.5 * tolerance;
+            let margin = 0.5 * self.tolerance;
             chord.max(lo + margin).min(hi - margin)
         };
-        lengths = [length, lengths[0], lengths[1]];
-        let value = f(t);
+        self.lengths = [length, self.lengths[0], self.lengths[1]];
+        self.probe = Some((t, halve));
+        Step::Probe(t)
+    }
+
+    /// F at the probe that [`Refinement::next`] gave last.
+    pub fn feed(&mut self, value: f64) {
+        let (t, halve) = self.probe.take().expect("a probe to feed");
         if value == 0.0 {
-            return t;
+            self.zero = Some(t);
+            return;
         }
-        if (value <= 0.0) == lo_inside {
-            if moved == Moved::Lo {
-                f_hi *= scale(value, f_lo);
+        if (value <= 0.0) == self.lo_inside {
+            if self.moved == Moved::Lo {
+                self.hi.1 *= scale(value, self.lo.1);
             }
-            (lo, f_lo) = (t, value);
-            moved = if halve { Moved::Neither } else { Moved::Lo };
+            self.lo = (t, value);
+            self.moved = if halve { Moved::Neither } else { Moved::Lo };
         } else {
-            if moved == Moved::Hi {
-                f_lo *= scale(value, f_hi);
+            if self.moved == Moved::Hi {
+                self.lo.1 *= scale(value, self.hi.1);
             }
-            (hi, f_hi) = (t, value);
-            moved = if halve { Moved::Neither } else { Moved::Hi };
+            self.hi = (t, value);
+            self.moved = if halve { Moved::Neither } else { Moved::Hi };
         }
     }
-    0.5 * (lo + hi)
 }
 
 /// The Anderson-Björck factor for the end kept twice, from F at the moved

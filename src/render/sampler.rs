@@ -14,7 +14,7 @@
 use std::ops::{ControlFlow, Range};
 
 use super::prepared::Prepared;
-use super::roots::{certified_root, refine, sign_change, RayField};
+use super::roots::{certified_root, sign_change, RayField, Refinement};
 use super::rules::INTERVAL_GUARD;
 use crate::ir::Roots;
 
@@ -30,6 +30,15 @@ pub enum Choice {
     /// leaf (or two, within the guard), and a leaf's box need reach only
     /// one interval past its end ([`super::tiles`]).
     Starting,
+}
+
+/// How a search of a leaf's intervals ended ([`Sampler::search`]).
+pub enum Found {
+    /// The first root before the limit, or `None` once the intervals
+    /// reach it.
+    Root(Option<f64>),
+    /// A sampled sign change: its bracket, to refine.
+    Bracket(Refinement),
 }
 
 /// The sample intervals of one ray's span (see [`crate::render`]) and how
@@ -126,28 +135,52 @@ impl<'a> Sampler<'a> {
         t1: f64,
         limit: f64,
     ) -> ControlFlow<Option<f64>> {
+        let ControlFlow::Break(found) = self.search(f, t0, t1, limit) else {
+            return ControlFlow::Continue(());
+        };
+        ControlFlow::Break(match found {
+            Found::Root(root) => root,
+            Found::Bracket(bracket) => {
+                let root = bracket.run(|t| f.value(t));
+                (root < limit).then_some(root)
+            }
+        })
+    }
+
+    /// [`Sampler::leaf`], but a sampled sign change breaks with its
+    /// bracket unrefined, so that a caller can refine many rays' brackets
+    /// side by side; its root counts where it lies before `limit`.
+    pub fn search(
+        &mut self,
+        f: &mut impl RayField,
+        t0: f64,
+        t1: f64,
+        limit: f64,
+    ) -> ControlFlow<Found> {
         let settings = &self.prepared.settings;
         for k in self.intervals(t0, t1) {
             let t_a = self.sample_t(k);
             if t_a >= limit {
-                return ControlFlow::Break(None);
+                return ControlFlow::Break(Found::Root(None));
             }
             let t_b = self.sample_t(k + 1);
             let tolerance = || self.prepared.view.root_tolerance(t_a);
-            let root = match settings.roots {
+            match settings.roots {
                 Roots::Sampled => {
                     let (a, b) = self.ends(f, k);
-                    sign_change(a.1, b.1)
-                        .then(|| refine(|t| f.value(t), a, b, settings.bisection, tolerance()))
+                    if sign_change(a.1, b.1) {
+                        let bracket = Refinement::new(a, b, settings.bisection, tolerance());
+                        return ControlFlow::Break(Found::Bracket(bracket));
+                    }
                 }
                 Roots::Certified if f.may_vanish(t_a, t_b) => {
                     let (a, b) = self.ends(f, k);
-                    certified_root(f, a, b, settings.bisection, tolerance(), limit)
+                    let root = certified_root(f, a, b, settings.bisection, tolerance(), limit);
+                    if let Some(root) = root {
+                        return ControlFlow::Break(Found::Root((root < limit).then_some(root)));
+                    }
                 }
-                Roots::Certified => None,
-            };
-            if let Some(root) = root {
-                return ControlFlow::Break((root < limit).then_some(root));
+                Roots::Certified => {}
             }
             self.next = k + 1;
         }

@@ -57,9 +57,9 @@ use glam::DVec4;
 
 use super::camera::Ray;
 use super::prepared::{Prepared, PreparedSurface};
-use super::roots::RayField;
+use super::roots::{RayField, Refinement, Step};
 use super::rules::{slab_range, RenderStats, Slabs, INTERVAL_GUARD};
-use super::sampler::{Choice, Sampler};
+use super::sampler::{Choice, Found, Sampler};
 use crate::eval::{Lanes, PruneScratch, Scratch, Tape, LANES};
 use crate::interval::{Coarse, Interval};
 use crate::ir::Roots;
@@ -124,6 +124,13 @@ struct Pixel<'a> {
 }
 
 impl Pixel<'_> {
+    /// Ends the search with `root`.
+    fn finish(&mut self, root: Option<f64>) {
+        self.root = root;
+        self.search = None;
+        self.last = f64::NEG_INFINITY;
+    }
+
     /// The part of the span that a tile starting at `t0` reaches over
     /// `widened` (its t-range widened by the reach), if the ray is live
     /// there. A ray whose search ended has no span left (`last` is -inf).
@@ -156,6 +163,8 @@ pub(super) struct TilePass<'a> {
     /// The points of a leaf's interval ends, and their ray parameters and F.
     at: Vec<DVec4>,
     ends: Vec<(f64, f64)>,
+    /// A leaf's sampled brackets to refine: the pixel and its bracket.
+    brackets: Vec<(usize, Refinement)>,
     /// Whether live leaves search their rays (always, in a render).
     search: bool,
     /// Where the live tiles are kept, when they are ([`live_tiles`]).
@@ -242,6 +251,7 @@ impl<'a> TilePass<'a> {
             live: Vec::new(),
             at: Vec::new(),
             ends: Vec::new(),
+            brackets: Vec::new(),
             search: true,
             record: None,
             origin: (0, 0),
@@ -449,15 +459,10 @@ impl<'a> TilePass<'a> {
             self.live.push((n, start, self.ends.len()));
         }
         counts.evaluations += self.at.len() as u64;
-        for (chunk, ends) in self.at.chunks(LANES).zip(self.ends.chunks_mut(LANES)) {
-            let lane = |axis: usize| -> Lanes {
-                std::array::from_fn(|i| chunk[i.min(chunk.len() - 1)][axis])
-            };
-            let values = self.lanes.eval(tape, [0, 1, 2, 3].map(lane), params)[0];
-            for (end, value) in ends.iter_mut().zip(values) {
-                end.1 = value;
-            }
-        }
+        let ends = &mut self.ends;
+        eval_points(&mut self.lanes, tape, params, &self.at, |i, value| {
+            ends[i].1 = value;
+        });
         let TilePass {
             pixels,
             live,
@@ -465,8 +470,10 @@ impl<'a> TilePass<'a> {
             points,
             coarse,
             intervals,
+            brackets,
             ..
         } = self;
+        brackets.clear();
         for &(n, start, end) in live.iter() {
             let pixel = &mut pixels[n];
             let search = pixel.search.as_mut().expect("a live ray searches");
@@ -480,11 +487,60 @@ impl<'a> TilePass<'a> {
                 intervals: &mut *intervals,
                 counts: &mut *counts,
             };
-            if let ControlFlow::Break(root) = search.leaf(&mut f, t.0, t.1, pixel.limit) {
-                pixel.root = root;
-                pixel.search = None;
-                pixel.last = f64::NEG_INFINITY;
+            match search.search(&mut f, t.0, t.1, pixel.limit) {
+                ControlFlow::Continue(()) => {}
+                ControlFlow::Break(Found::Root(root)) => pixel.finish(root),
+                ControlFlow::Break(Found::Bracket(bracket)) => brackets.push((n, bracket)),
             }
+        }
+        self.refine(tape, params, counts);
+    }
+
+    /// Refines the leaf's brackets side by side, F at each round's probes
+    /// evaluated [`LANES`] at a time: the steps and roots that each ray's
+    /// own refinement takes, since a lane computes what a point
+    /// evaluation computes, bit for bit.
+    fn refine(&mut self, tape: &Tape, params: &[f64], counts: &mut RenderStats) {
+        let mut brackets = std::mem::take(&mut self.brackets);
+        while !brackets.is_empty() {
+            self.at.clear();
+            brackets.retain_mut(|(n, bracket)| {
+                let pixel = &mut self.pixels[*n];
+                match bracket.next() {
+                    Step::Probe(t) => {
+                        self.at.push(pixel.ray.at(t));
+                        true
+                    }
+                    Step::Root(root) => {
+                        pixel.finish((root < pixel.limit).then_some(root));
+                        false
+                    }
+                }
+            });
+            counts.evaluations += self.at.len() as u64;
+            eval_points(&mut self.lanes, tape, params, &self.at, |i, value| {
+                brackets[i].1.feed(value);
+            });
+        }
+        self.brackets = brackets;
+    }
+}
+
+/// F (`tape` with `params`) at each of `points`, [`LANES`] at a time,
+/// handed to `out` with the point's index.
+fn eval_points(
+    lanes: &mut Scratch<Lanes>,
+    tape: &Tape,
+    params: &[f64],
+    points: &[DVec4],
+    mut out: impl FnMut(usize, f64),
+) {
+    for (c, chunk) in points.chunks(LANES).enumerate() {
+        let lane =
+            |axis: usize| -> Lanes { std::array::from_fn(|i| chunk[i.min(chunk.len() - 1)][axis]) };
+        let values = lanes.eval(tape, [0, 1, 2, 3].map(lane), params)[0];
+        for (i, &value) in values[..chunk.len()].iter().enumerate() {
+            out(c * LANES + i, value);
         }
     }
 }

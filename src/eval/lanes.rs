@@ -8,6 +8,8 @@
 //! exactly what [`f64`]'s [`Value`] computes at point i, bit for bit: each
 //! lane applies the very same operation.
 
+use glam::DVec4;
+
 use super::Value;
 use crate::ir::{BinaryOp, UnaryOp};
 
@@ -16,6 +18,12 @@ pub const LANES: usize = 8;
 
 /// One value at each of [`LANES`] points.
 pub type Lanes = [f64; LANES];
+
+/// The lanes of x, y, z and w at up to [`LANES`] `points`, the last
+/// point repeated in the lanes left over.
+pub fn variables(points: &[DVec4]) -> [Lanes; 4] {
+    std::array::from_fn(|axis| std::array::from_fn(|i| points[i.min(points.len() - 1)][axis]))
+}
 
 #[inline(always)]
 fn map(a: Lanes, f: impl Fn(f64) -> f64) -> Lanes {
@@ -30,10 +38,12 @@ fn zip(a: Lanes, b: Lanes, f: impl Fn(f64, f64) -> f64) -> Lanes {
 /// The common operations get a loop each with the operation known, which
 /// vectorises; the rest apply the op lane by lane.
 impl Value for Lanes {
+    #[inline(always)]
     fn constant(x: f64) -> Lanes {
         [x; LANES]
     }
 
+    #[inline(always)]
     fn unary(op: UnaryOp, a: Lanes) -> Lanes {
         match op {
             UnaryOp::Neg => map(a, |x| UnaryOp::Neg.apply(x)),
@@ -43,6 +53,7 @@ impl Value for Lanes {
         }
     }
 
+    #[inline(always)]
     fn binary(op: BinaryOp, a: Lanes, b: Lanes) -> Lanes {
         match op {
             BinaryOp::Add => zip(a, b, |x, y| BinaryOp::Add.apply(x, y)),
@@ -55,6 +66,7 @@ impl Value for Lanes {
         }
     }
 
+    #[inline(always)]
     fn powi(a: Lanes, n: i32) -> Lanes {
         match n {
             2 => map(a, |x| <f64 as Value>::powi(x, 2)),

@@ -32,7 +32,7 @@ mod prune;
 #[cfg(test)]
 mod tests;
 
-pub use lanes::{Lanes, LANES};
+pub use lanes::{variables, Lanes, LANES};
 pub use prune::PruneScratch;
 
 use crate::interval::{self, Coarse, Interval};

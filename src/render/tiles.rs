@@ -60,7 +60,7 @@ use super::prepared::{Prepared, PreparedSurface};
 use super::roots::{RayField, Refinement, Step};
 use super::rules::{slab_range, RenderStats, Slabs, INTERVAL_GUARD};
 use super::sampler::{Choice, Found, Sampler};
-use crate::eval::{Lanes, PruneScratch, Scratch, Tape, LANES};
+use crate::eval::{variables, Lanes, PruneScratch, Scratch, Tape, LANES};
 use crate::interval::{Coarse, Interval};
 use crate::ir::Roots;
 
@@ -536,9 +536,7 @@ fn eval_points(
     mut out: impl FnMut(usize, f64),
 ) {
     for (c, chunk) in points.chunks(LANES).enumerate() {
-        let lane =
-            |axis: usize| -> Lanes { std::array::from_fn(|i| chunk[i.min(chunk.len() - 1)][axis]) };
-        let values = lanes.eval(tape, [0, 1, 2, 3].map(lane), params)[0];
+        let values = lanes.eval(tape, variables(chunk), params)[0];
         for (i, &value) in values[..chunk.len()].iter().enumerate() {
             out(c * LANES + i, value);
         }

@@ -5,7 +5,9 @@
 //!
 //! In: F along the ray as a [`RayField`] (values at ray parameters, and
 //! "may F vanish between these two?"), a bracket or an interval, and the
-//! settings' step cap and tolerance. Out: a ray parameter.
+//! settings' step cap and tolerance. Out: a ray parameter. A
+//! [`Refinement`] takes [`refine`]'s steps one probe at a time, so that a
+//! caller can refine many rays' brackets side by side.
 //!
 //! What holds: every answer reads only its bracket or interval, the cap
 //! and the tolerance, never the tree, so every tree depth finds the same

@@ -5,7 +5,9 @@
 //! sampling), by the settings' root rule ([`super::roots`]).
 //!
 //! In: the span's ends, F along the ray ([`RayField`]), the t-ranges to
-//! search and the nearest hit so far. Out: the first root. What holds:
+//! search and the nearest hit so far. Out: the first root, or (for a
+//! caller that refines many rays side by side, [`Sampler::search`]) the
+//! first sampled sign change's bracket. What holds:
 //! which intervals a t-range chooses depends only on the span and the
 //! t-range, so searching extra ones in order never changes which root
 //! comes first; F at an interval's start is shared with the interval

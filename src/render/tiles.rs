@@ -45,8 +45,11 @@
 //!   so every picture is the full tape's.
 //! - At the leaves, in sampled mode, F at the interval ends the searches
 //!   will read is evaluated first, [`LANES`] points at a time, then each
-//!   ray's search reads them (certified searches evaluate as they go,
-//!   since most of their intervals are decided by an enclosure alone).
+//!   ray's search reads them, and the leaf's sign changes are refined side
+//!   by side ([`Refinement`]), each round's probes [`LANES`] at a time: a
+//!   lane computes a point evaluation's bits, so each ray takes the steps
+//!   it takes alone (certified searches evaluate as they go, since most
+//!   of their intervals are decided by an enclosure alone).
 //!   A certified search's enclosure of an interval is the tight one, as
 //!   the walk's, so that both decide alike; its coarse one is taken
 //!   first, and where that excludes 0 so does the tight one.

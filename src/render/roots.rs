@@ -58,13 +58,13 @@ enum Moved {
 /// the tiger's roots take three or four where halving took nine
 /// (docs/performance.md).
 pub fn refine(
-    mut f: impl FnMut(f64) -> f64,
+    f: impl FnMut(f64) -> f64,
     lo: (f64, f64),
     hi: (f64, f64),
     steps: u32,
     tolerance: f64,
 ) -> f64 {
-    Refinement::new(lo, hi, steps, tolerance).run(|t| f(t))
+    Refinement::new(lo, hi, steps, tolerance).run(f)
 }
 
 /// What a [`Refinement`] wants next.
@@ -114,7 +114,7 @@ impl Refinement {
     /// The root, with F evaluated by `f` at each probe.
     pub fn run(mut self, mut f: impl FnMut(f64) -> f64) -> f64 {
         loop {
-            match self.next() {
+            match self.step() {
                 Step::Probe(t) => self.feed(f(t)),
                 Step::Root(t) => return t,
             }
@@ -122,7 +122,7 @@ impl Refinement {
     }
 
     /// The next probe, or the root once the bracket is refined.
-    pub fn next(&mut self) -> Step {
+    pub fn step(&mut self) -> Step {
         let ((lo, f_lo), (hi, f_hi)) = (self.lo, self.hi);
         if let Some(t) = self.zero {
             return Step::Root(t);
@@ -146,7 +146,7 @@ impl Refinement {
         Step::Probe(t)
     }
 
-    /// F at the probe that [`Refinement::next`] gave last.
+    /// F at the probe that [`Refinement::step`] gave last.
     pub fn feed(&mut self, value: f64) {
         let (t, halve) = self.probe.take().expect("a probe to feed");
         if value == 0.0 {

@@ -509,7 +509,7 @@ impl<'a> TilePass<'a> {
             self.at.clear();
             brackets.retain_mut(|(n, bracket)| {
                 let pixel = &mut self.pixels[*n];
-                match bracket.next() {
+                match bracket.step() {
                     Step::Probe(t) => {
                         self.at.push(pixel.ray.at(t));
                         true

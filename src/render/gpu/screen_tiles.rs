@@ -18,7 +18,7 @@ use crate::codegen::wgsl::{SCREEN_TILE, SEGMENTS};
 pub(super) const RECORD_BYTES: u64 = 16;
 
 /// The screen tiles across and down a dispatch of `size` pixels: the
-/// tile pass's workgroups.
+/// tile pass's workgroups in x and y (z is the surface).
 pub(super) fn screen_tiles(size: (u32, u32)) -> (u32, u32) {
     (size.0.div_ceil(SCREEN_TILE), size.1.div_ceil(SCREEN_TILE))
 }

@@ -386,11 +386,14 @@ impl GpuRenderer {
         let live_size = record_bytes((TILE_SIDE, TILE_SIDE), scene.surfaces.len());
         // The largest buffer a surface adds to, per surface.
         let per_surface = struct_size("Surface").max(record_bytes((TILE_SIDE, TILE_SIDE), 1));
-        let limit = gpu.device.limits().max_storage_buffer_binding_size;
-        if per_surface * scene.surfaces.len() as u64 > limit {
+        let limits = gpu.device.limits();
+        // The tile pass runs a workgroup per surface in z.
+        let most = (limits.max_storage_buffer_binding_size / per_surface)
+            .min(u64::from(limits.max_compute_workgroups_per_dimension));
+        if scene.surfaces.len() as u64 > most {
             return Err(GpuError::TooManySurfaces {
                 surfaces: scene.surfaces.len(),
-                limit: (limit / per_surface) as usize,
+                limit: most as usize,
             });
         }
         let mut renderer = GpuRenderer {
@@ -796,7 +799,8 @@ impl GpuRenderer {
             pass.set_pipeline(tile_pass);
             pass.set_bind_group(0, bind_group, &[]);
             let (across, down) = screen_tiles::screen_tiles(size);
-            let surfaces = u32::try_from(self.roots.len()).expect("a few surfaces");
+            let surfaces = u32::try_from(self.roots.len())
+                .expect("at most the workgroup limit, as `new` checks");
             pass.dispatch_workgroups(across, down, surfaces);
         }
         {

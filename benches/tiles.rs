@@ -2,9 +2,10 @@
 //! perspective at 1024 x 768, end to end (`Renderer::new_reporting` with
 //! the trees imp4c builds: of the view for a still, none of the domain
 //! for the tiles, every one for the walk; then `render_cpu`), with the
-//! scene's tree depth against plain sampling (`tree_depth = 0`), sampled and certified roots; the fidget
-//! peer's orthographic cross-section (benches/peers/fidget) at 1024 x 1024;
-//! and the tiger's 128^3 retina; each of these four by the walk down the
+//! scene's tree depth against plain sampling (`tree_depth = 0`),
+//! sampled and certified roots; the fidget peer's orthographic
+//! cross-section (benches/peers/fidget) at 1024 x 1024; and the tiger's
+//! 128^3 retina; each of these four by the walk down the
 //! 16-tree (`Culling::Walk`, main's renderer before the tiles) and by the
 //! default culling. Each row is the median of the rounds, which
 //! interleave the renders so that all see the same load, with the

@@ -4,10 +4,10 @@
 // the pictures to render, a broken scene and its fix, and WGSL modules
 // for Tint. Writes OUT/results.json, the PNGs it names, and screenshots.
 // It asserts nothing itself: every check is the Rust test's.
-import http from 'node:http';
 import fs from 'node:fs';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
+import { serveSite } from './serve.mjs';
 
 const job = JSON.parse(fs.readFileSync(process.argv[2], 'utf8'));
 const results = { examples: {}, renders: {}, timings: {} };
@@ -17,19 +17,7 @@ const savePng = (name, dataUrl) => {
   return out(name);
 };
 
-const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm' };
-const server = http.createServer((request, response) => {
-  const name = decodeURIComponent(new URL(request.url, 'http://x').pathname).replace(/^\/+/, '') || 'index.html';
-  const file = path.join(job.site, name);
-  if (!file.startsWith(job.site) || !fs.existsSync(file)) {
-    response.writeHead(404).end();
-    return;
-  }
-  response.writeHead(200, { 'Content-Type': TYPES[path.extname(file)] || 'application/octet-stream' });
-  response.end(fs.readFileSync(file));
-});
-await new Promise((resolve) => server.listen(0, '127.0.0.1', resolve));
-const site = `http://127.0.0.1:${server.address().port}/`;
+const { server, site } = await serveSite(job.site);
 
 const FLAGS = [
   '--no-sandbox',

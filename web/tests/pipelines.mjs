@@ -9,35 +9,15 @@
 // page would compile it from, on a fresh device each, with
 // `layout: 'auto'`, and prints the seconds, or "over 60 s", or the error. Set IMP4_CHROMIUM for
 // another browser than /usr/bin/chromium.
-import http from 'node:http';
-import fs from 'node:fs';
-import path from 'node:path';
 import { chromium } from 'playwright-core';
+import { serveSite } from './serve.mjs';
 
 const [siteArg, example, ...entries] = process.argv.slice(2);
 if (!siteArg || !example || entries.length === 0) {
   console.error('usage: node pipelines.mjs SITE EXAMPLE ENTRY[:CERTIFIED] ...');
   process.exit(2);
 }
-const siteDir = path.resolve(siteArg);
-const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm' };
-const server = http.createServer((request, response) => {
-  const name = decodeURIComponent(new URL(request.url, 'http://x').pathname).replace(/^\/+/, '') || 'index.html';
-  if (name === 'blank') {
-    // A page of the same origin with nothing of the playground's.
-    response.writeHead(200, { 'Content-Type': 'text/html' }).end('<html></html>');
-    return;
-  }
-  const file = path.join(siteDir, name);
-  if (!file.startsWith(siteDir) || !fs.existsSync(file)) {
-    response.writeHead(404).end();
-    return;
-  }
-  response.writeHead(200, { 'Content-Type': TYPES[path.extname(file)] || 'application/octet-stream' });
-  response.end(fs.readFileSync(file));
-});
-await new Promise((resolve) => server.listen(0, '127.0.0.1', resolve));
-const site = `http://127.0.0.1:${server.address().port}/`;
+const { server, site } = await serveSite(siteArg);
 const browser = await chromium.launch({
   executablePath: process.env.IMP4_CHROMIUM || '/usr/bin/chromium',
   headless: true,
